@@ -1,0 +1,131 @@
+"""The interface every convex set of :mod:`polycdpr.sets` implements.
+
+Algorithm
+---------
+As in LazySets.jl, the interface is small (ambient dimension, support
+function, membership, conversion to H and V) and operations have generic
+fallbacks that concrete classes override where a better method exists
+(e.g. the closed-form support function of a zonotope).
+
+References
+----------
+M. Forets and C. Schilling, "LazySets.jl: Scalable Symbolic-Numeric Set
+Computations", JuliaCon Proceedings, 2021.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from polycdpr.errors import InvalidInputError
+from polycdpr.sets._checks import as_matrix
+
+if TYPE_CHECKING:
+    from polycdpr.sets.hpolytope import HPolytope
+    from polycdpr.sets.vpolytope import VPolytope
+
+__all__ = ["ConvexSet"]
+
+
+class ConvexSet(ABC):
+    """A closed convex polyhedral set in R^d (abstract base class)."""
+
+    @property
+    @abstractmethod
+    def ambient_dim(self) -> int:
+        """The dimension d of the space the set lives in."""
+
+    @abstractmethod
+    def dim(self) -> int:
+        """The affine dimension of the set (-1 for the empty set)."""
+
+    @abstractmethod
+    def is_empty(self) -> bool:
+        """Whether the set has no point."""
+
+    @abstractmethod
+    def is_bounded(self) -> bool:
+        """Whether the set is bounded (the empty set is bounded)."""
+
+    @abstractmethod
+    def contains_points(self, X: ArrayLike, tol: float | None = None) -> Any:
+        """Membership of points given as rows of X (N, d): an (N,) bool array.
+
+        A single point (d,) gives a single bool.
+        """
+
+    @abstractmethod
+    def support(self, D: ArrayLike) -> Any:
+        """Support function ``h(d) = max_{x in S} d·x`` for directions as rows of D.
+
+        D of shape (N, d) gives (N,) values; a single direction (d,) a float.
+        ``+inf`` where the set is unbounded in that direction; raises
+        :class:`~polycdpr.errors.InvalidInputError` on an empty set.
+        """
+
+    @abstractmethod
+    def to_h(self) -> HPolytope:
+        """An H-representation of the set."""
+
+    @abstractmethod
+    def to_v(self) -> VPolytope:
+        """A V-representation of the set."""
+
+    @abstractmethod
+    def linear_map(self, M: ArrayLike) -> ConvexSet:
+        """The image ``{M x : x in S}`` for M of shape (p, d)."""
+
+    # ---- generic fallbacks -------------------------------------------------
+
+    def _check_map(self, M: ArrayLike) -> NDArray[np.float64]:
+        return as_matrix("M", M, cols=self.ambient_dim)
+
+    def project(self, dims: Sequence[int] | ArrayLike) -> ConvexSet:
+        """The coordinate projection onto ``dims`` (indices of kept coordinates).
+
+        Algorithm
+        ---------
+        The image under the selection matrix ``E = I[dims]``.
+        """
+        return self.linear_map(self._selection(dims))
+
+    def _selection(self, dims: Sequence[int] | ArrayLike) -> NDArray[np.float64]:
+        idx = np.asarray(dims)
+        if idx.ndim != 1 or idx.size == 0 or not np.issubdtype(idx.dtype, np.integer):
+            raise InvalidInputError(
+                f"dims must be a non-empty 1-D sequence of integers, got {dims!r}"
+            )
+        d = self.ambient_dim
+        if np.any(idx < 0) or np.any(idx >= d):
+            raise InvalidInputError(f"dims must lie in [0, {d}), got {idx.tolist()}")
+        if np.unique(idx).size != idx.size:
+            raise InvalidInputError(f"dims must not repeat an index, got {idx.tolist()}")
+        return np.eye(d)[idx]
+
+    def __add__(self, other: object) -> ConvexSet:
+        """Minkowski sum ``{x + y : x in S, y in T}``.
+
+        Algorithm
+        ---------
+        Zonotope + zonotope concatenates generators (closed form); otherwise
+        the sum of V-representations (pairwise vertex sums, rays and lines
+        joined), pruned to its extreme points; an H + H sum is returned as H.
+        """
+        if not isinstance(other, ConvexSet):
+            return NotImplemented
+        if other.ambient_dim != self.ambient_dim:
+            raise InvalidInputError(
+                "Minkowski sum of sets of different ambient dimensions "
+                f"({self.ambient_dim} and {other.ambient_dim})"
+            )
+        from polycdpr.sets.minkowski import minkowski_sum
+
+        return minkowski_sum(self, other)
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} in R^{self.ambient_dim}>"
