@@ -1,13 +1,39 @@
 """Polytope algebra: H- and V-polytopes, zonotopes and boxes, containment.
 
 This subpackage knows nothing about robots; it imports only
-:mod:`polycdpr.errors` from the rest of the package.
+:mod:`polycdpr.errors` from the rest of the package.  Names load on first use.
 """
 
-from polycdpr.sets.base import ConvexSet
-from polycdpr.sets.containment import ContainmentResult, contains
-from polycdpr.sets.hpolytope import HPolytope
-from polycdpr.sets.vpolytope import VPolytope
-from polycdpr.sets.zonotope import Box, Zonotope
+from __future__ import annotations
 
-__all__ = ["Box", "ContainmentResult", "ConvexSet", "HPolytope", "VPolytope", "Zonotope", "contains"]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+_NAMES = {
+    "ConvexSet": "polycdpr.sets.base",
+    "ContainmentResult": "polycdpr.sets.containment",
+    "contains": "polycdpr.sets.containment",
+    "HPolytope": "polycdpr.sets.hpolytope",
+    "VPolytope": "polycdpr.sets.vpolytope",
+    "Zonotope": "polycdpr.sets.zonotope",
+    "Box": "polycdpr.sets.zonotope",
+}
+
+__all__ = sorted(_NAMES)
+
+if TYPE_CHECKING:
+    from polycdpr.sets.base import ConvexSet
+    from polycdpr.sets.containment import ContainmentResult, contains
+    from polycdpr.sets.hpolytope import HPolytope
+    from polycdpr.sets.vpolytope import VPolytope
+    from polycdpr.sets.zonotope import Box, Zonotope
+
+
+def __getattr__(name: str) -> Any:
+    if name in _NAMES:
+        return getattr(importlib.import_module(_NAMES[name]), name)
+    raise AttributeError(f"module 'polycdpr.sets' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__
