@@ -6,7 +6,7 @@ import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis import HealthCheck, settings
 
 # CI draws the same examples on every run so that a red build is reproducible;
 # locally hypothesis explores (and remembers failures in .hypothesis/).

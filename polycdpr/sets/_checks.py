@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from polycdpr.errors import InvalidInputError
 
-__all__ = ["as_finite", "as_matrix", "as_points", "as_vector", "as_batch_of_matrices"]
+__all__ = ["as_batch_of_matrices", "as_finite", "as_matrix", "as_points", "as_vector"]
 
 
 def as_finite(name: str, value: Any, *, ndim: int | None = None) -> NDArray[np.float64]:
