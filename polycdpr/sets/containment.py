@@ -1,0 +1,446 @@
+"""Set containment ``inner ⊆ outer`` for every pair of set representations.
+
+One dispatch table ``{(outer type, inner type): function}`` serves every
+ordered pair of :class:`~polycdpr.sets.hpolytope.HPolytope`,
+:class:`~polycdpr.sets.vpolytope.VPolytope` and
+:class:`~polycdpr.sets.zonotope.Zonotope` / :class:`~polycdpr.sets.zonotope.Box`;
+a pair is looked up along both method resolution orders, so that a ``Box``
+falls back to the ``Zonotope`` entry unless a specialised entry exists.
+
+Algorithm
+---------
+Containment in an H-polytope ``{x : A x <= b, Aeq x = beq}`` is the
+support-function test ``h_inner(a_i) <= b_i`` for every row (an equality
+counts as the two inequalities ``±a x <= ±beq``), evaluated with the method
+natural to the inner set (Kvasnica et al. / LazySets ``issubset``):
+
+* zonotope ``c + G u``: closed form ``a·c + ||Gᵀ a||_1`` (all rows at once);
+* V-polytope: the maximum over its vertices; a ray ``r`` must satisfy
+  ``a·r <= 0`` and a line ``a·l = 0``;
+* H-polytope: one support LP per row of the outer set.
+
+Containment in a V-polytope is decided by one LP per vertex (and ray) of a
+V-polytope inner set — is it a convex (conic) combination of the outer
+vertices (rays, lines)? — and otherwise by bringing the outer set to H
+(``outer.to_h()``, cached by the classes; closed form for zonotopes and
+boxes).  Box in box is a comparison of bounds.
+
+References
+----------
+M. Forets and C. Schilling, "LazySets.jl: Scalable Symbolic-Numeric Set
+Computations", JuliaCon Proceedings, 2021 (``issubset`` dispatch).
+A. Girard, "Reachability of uncertain linear systems using zonotopes",
+HSCC 2005 (support function of a zonotope).
+G. M. Ziegler, "Lectures on Polytopes", Springer, 1995 (Minkowski–Weyl).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from polycdpr.errors import InvalidInputError
+from polycdpr.sets.base import ConvexSet
+from polycdpr.sets.tolerance import TINY, lp_rtol, rtol
+
+if TYPE_CHECKING:
+    from polycdpr.sets.hpolytope import HPolytope
+    from polycdpr.sets.vpolytope import VPolytope
+    from polycdpr.sets.zonotope import Box, Zonotope
+
+__all__ = ["ContainmentResult", "contains", "register"]
+
+Array = NDArray[np.float64]
+Method = Callable[[Any, Any, "float | None"], "ContainmentResult"]
+
+
+@dataclass(frozen=True)
+class ContainmentResult:
+    """The answer of :func:`contains`; truthy when ``inner ⊆ outer``.
+
+    Attributes
+    ----------
+    contained : bool
+        Whether the inner set lies in the outer set (within tolerance).
+    margin : float
+        The smallest normalised slack ``min_i (b_i - h_inner(a_i)) / ||a_i||``
+        over the rows of the outer H-representation (an equality counts as
+        two opposite inequalities, so it contributes ``<= 0``).  Negative when
+        not contained, ``+inf`` for an empty inner set, ``-inf`` when the
+        inner set is unbounded along a direction the outer set is not.  For a
+        V-polytope outer set tested by LP (no facets at hand) it is minus the
+        largest ∞-norm distance from an inner vertex to the outer set: ``0``
+        when contained.
+    witness : ndarray or None
+        A point of the inner set outside the outer set when not contained,
+        else ``None``.
+    method : str
+        The name of the test that decided.
+    """
+
+    contained: bool
+    margin: float
+    witness: Array | None = None
+    method: str = ""
+
+    def __bool__(self) -> bool:
+        return self.contained
+
+    def __repr__(self) -> str:
+        w = None if self.witness is None else np.array2string(self.witness, precision=6)
+        return (
+            f"ContainmentResult(contained={self.contained}, margin={self.margin:.6g}, "
+            f"witness={w}, method={self.method!r})"
+        )
+
+
+# ---- dispatch ----------------------------------------------------------------
+
+_TABLE: dict[tuple[type, type], Method] = {}
+_RESOLVED: dict[tuple[type, type], Method] = {}
+_BUILTIN_LOADED: list[bool] = [False]
+
+
+def register(outer_type: type, inner_type: type) -> Callable[[Method], Method]:
+    """Decorator adding ``fn(outer, inner, tol) -> ContainmentResult`` to the table."""
+
+    def deco(fn: Method) -> Method:
+        _TABLE[(outer_type, inner_type)] = fn
+        _RESOLVED.clear()
+        return fn
+
+    return deco
+
+
+def _resolve(to: type, ti: type) -> Method:
+    key = (to, ti)
+    fn = _RESOLVED.get(key)
+    if fn is not None:
+        return fn
+    _ensure_table()
+    # The most specific entry first: smallest total distance along both MROs,
+    # ties broken in favour of the more specific outer type.
+    candidates = [
+        (io + ii, io, _TABLE[(o, i)])
+        for io, o in enumerate(to.__mro__)
+        for ii, i in enumerate(ti.__mro__)
+        if (o, i) in _TABLE
+    ]
+    if not candidates:
+        raise InvalidInputError(
+            f"contains: no containment test for outer {to.__name__} and inner {ti.__name__}"
+        )
+    fn = min(candidates, key=lambda t: (t[0], t[1]))[2]
+    _RESOLVED[key] = fn
+    return fn
+
+
+def contains(outer: ConvexSet, inner: ConvexSet, tol: float | None = None) -> ContainmentResult:
+    """Whether ``inner ⊆ outer``, with a margin and a witness.
+
+    Parameters
+    ----------
+    outer, inner : ConvexSet
+        Any of HPolytope, VPolytope, Zonotope, Box, of the same ambient dimension.
+    tol : float, optional
+        Relative tolerance (see :mod:`polycdpr.sets.tolerance`); closed forms use
+        :func:`~polycdpr.sets.tolerance.rtol`, LP-based tests
+        :func:`~polycdpr.sets.tolerance.lp_rtol`.
+
+    Returns
+    -------
+    ContainmentResult
+        Truthy when contained; ``margin`` and ``witness`` as documented there.
+
+    Raises
+    ------
+    InvalidInputError
+        If an argument is not a convex set, or the ambient dimensions differ.
+    NumericalError
+        If an LP solver or cdd fails (never read as "not contained").
+
+    Algorithm
+    ---------
+    Dispatch on ``(type(outer), type(inner))`` along both MROs to the natural
+    method of the pair (see the module docstring): closed-form support
+    functions for zonotopes and boxes, vertex enumeration for V-polytopes,
+    one support LP per outer facet for H-polytopes, one LP per vertex for
+    V in V (LazySets.jl ``issubset``).
+    """
+    if not isinstance(outer, ConvexSet):
+        raise InvalidInputError(f"outer must be a convex set, got {type(outer).__name__}")
+    if not isinstance(inner, ConvexSet):
+        raise InvalidInputError(f"inner must be a convex set, got {type(inner).__name__}")
+    if outer.ambient_dim != inner.ambient_dim:
+        raise InvalidInputError(
+            "outer and inner must have the same ambient dimension, got "
+            f"{outer.ambient_dim} and {inner.ambient_dim}"
+        )
+    if tol is not None:
+        rtol(tol)  # validates; each method reads the policy it needs
+    return _resolve(type(outer), type(inner))(outer, inner, tol)
+
+
+# ---- helpers -----------------------------------------------------------------
+
+
+def _stacked_rows(P: HPolytope) -> tuple[Array, Array]:
+    """Rows ``a x <= b`` of P, equalities as two opposite rows, unit 2-norm.
+
+    A zero row keeps its unnormalised offset (``0 <= b``), so that an
+    infeasible zero row still reads as violated.
+    """
+    A, b = P.A, P.b
+    Aeq = P.Aeq
+    if Aeq.shape[0]:
+        A = np.concatenate((A, Aeq, -Aeq))
+        b = np.concatenate((b, P.beq, -P.beq))
+    n = np.sqrt(np.einsum("ij,ij->i", A, A))
+    n[n == 0.0] = 1.0
+    return A / n[:, None], b / n
+
+
+def _scale(*arrays: Array) -> float:
+    """The largest finite magnitude among the arrays (at least TINY)."""
+    s = TINY
+    for a in arrays:
+        if a.size:
+            f = np.abs(a[np.isfinite(a)])
+            if f.size:
+                s = max(s, float(f.max()))
+    return s
+
+
+def _push(point: Array, direction: Array, a: Array, b: float, scale: float) -> Array:
+    """``point + s·direction`` with ``a·x - b >= max(scale, 1)``, for ``a·direction > 0``.
+
+    The witness of an unbounded inner set: far enough along the ray that no
+    tolerance can excuse it.
+    """
+    gap = max(float(b - a @ point), 0.0) + max(scale, 1.0)
+    return point + (gap / float(a @ direction)) * direction
+
+
+def _empty_inner(method: str) -> ContainmentResult:
+    return ContainmentResult(True, float("inf"), None, method)
+
+
+def _from_slacks(slack: Array, scale: float, t: float) -> tuple[bool, float, int]:
+    """(contained, margin, index of the tightest row) from normalised slacks."""
+    if slack.size == 0:
+        return True, float("inf"), -1
+    i = int(np.argmin(slack))
+    margin = float(slack[i])
+    return bool(margin >= -t * scale), margin, i
+
+
+def _v_in_rows(
+    An: Array, bn: Array, V: VPolytope, t: float, method: str
+) -> ContainmentResult:
+    """A V-polytope against normalised rows ``An x <= bn``."""
+    X = V.vertices
+    if X.shape[0] == 0:
+        return _empty_inner(method)
+    if An.shape[0] == 0:
+        return ContainmentResult(True, float("inf"), None, method)
+    vals = X @ An.T  # (n, m)
+    j = np.argmax(vals, axis=0)
+    h = vals[j, np.arange(vals.shape[1])]
+    slack = bn - h
+    scale = _scale(bn, h)
+    dirs = _recession_directions(V)
+    if dirs.shape[0]:
+        rv = dirs @ An.T  # (r, m), unit directions against unit rows
+        k, i = np.unravel_index(int(np.argmax(rv)), rv.shape)
+        if rv[k, i] > t:
+            w = _push(X[0], dirs[k], An[i], float(bn[i]), scale)
+            return ContainmentResult(False, float("-inf"), w, method)
+    ok, margin, i = _from_slacks(slack, scale, t)
+    return ContainmentResult(ok, margin, None if ok else X[j[i]].copy(), method)
+
+
+def _recession_directions(V: VPolytope) -> Array:
+    """Rays and ± lines of V as unit rows."""
+    R, L = V.rays, V.lines
+    D = np.concatenate((R, L, -L)) if L.shape[0] else R
+    if D.shape[0] == 0:
+        return D
+    n = np.linalg.norm(D, axis=1)
+    keep = n > 0.0
+    return D[keep] / n[keep, None]
+
+
+def _nonempty_point(S: ConvexSet) -> Array:
+    """Some point of a non-empty set (witness against an empty outer set)."""
+    from polycdpr.sets.hpolytope import HPolytope
+    from polycdpr.sets.vpolytope import VPolytope
+    from polycdpr.sets.zonotope import Zonotope
+
+    if isinstance(S, Zonotope):
+        return np.array(S.center, dtype=float)
+    if isinstance(S, VPolytope):
+        return np.array(S.vertices[0], dtype=float)
+    if isinstance(S, HPolytope):
+        return np.asarray(S.chebyshev_center()[0], dtype=float)
+    return np.asarray(S.to_v().vertices[0], dtype=float)
+
+
+# ---- methods -----------------------------------------------------------------
+
+
+def _zonotope_in_h(outer: HPolytope, inner: Zonotope, tol: float | None) -> ContainmentResult:
+    """Z in H, closed form: ``a·c + ||Gᵀa||_1 <= b`` for every row at once."""
+    t = rtol(tol)
+    An, bn = _stacked_rows(outer)
+    if An.shape[0] == 0:
+        return ContainmentResult(True, float("inf"), None, "zonotope-in-H")
+    c = inner.center
+    AG = An @ inner.generators
+    h = An @ c + np.abs(AG).sum(axis=1)
+    slack = bn - h
+    i = int(np.argmin(slack))
+    margin = float(slack[i])
+    scale = max(float(np.abs(bn).max()), float(np.abs(h).max()), TINY)
+    if margin >= -t * scale:
+        return ContainmentResult(True, margin, None, "zonotope-in-H")
+    w = c + inner.generators @ np.sign(AG[i])
+    return ContainmentResult(False, margin, w, "zonotope-in-H")
+
+
+def _v_in_h(outer: HPolytope, inner: VPolytope, tol: float | None) -> ContainmentResult:
+    """V in H: every vertex satisfies the rows; rays ``A r <= 0``, lines ``A l = 0``."""
+    An, bn = _stacked_rows(outer)
+    return _v_in_rows(An, bn, inner, rtol(tol), "V-in-H")
+
+
+def _h_in_h(outer: HPolytope, inner: HPolytope, tol: float | None) -> ContainmentResult:
+    """H in H: one support LP of the inner set per row of the outer set."""
+    from polycdpr.sets import _lp
+
+    method = "H-in-H (support LP per facet)"
+    if inner.is_empty():
+        return _empty_inner(method)
+    An, bn = _stacked_rows(outer)
+    if An.shape[0] == 0:
+        return ContainmentResult(True, float("inf"), None, method)
+    h, X = _lp.support_values(An, inner.A, inner.b, inner.Aeq, inner.beq)
+    slack = bn - h
+    scale = _scale(bn, h)
+    ok, margin, i = _from_slacks(slack, scale, lp_rtol(tol))
+    if ok:
+        return ContainmentResult(True, margin, None, method)
+    if np.isfinite(h[i]):
+        return ContainmentResult(False, margin, X[i].copy(), method)
+    return ContainmentResult(False, margin, _h_witness(inner, An[i], float(bn[i]), scale), method)
+
+
+def _h_witness(inner: HPolytope, a: Array, b: float, scale: float) -> Array:
+    """A point of the H-polytope ``inner`` with ``a·x > b``, inner unbounded along ``a``.
+
+    Algorithm
+    ---------
+    The LP ``max a·x`` over ``inner ∩ {a·x <= b + max(scale, 1)}``: the extra
+    row bounds it, so its maximiser lies at least ``max(scale, 1)`` beyond
+    the outer row.
+    """
+    from polycdpr.sets import _lp
+
+    cap = b + max(scale, 1.0)
+    _, X = _lp.support_values(
+        a[None, :], np.vstack((inner.A, a)), np.append(inner.b, cap), inner.Aeq, inner.beq
+    )
+    return X[0]
+
+
+def _v_in_v(outer: VPolytope, inner: VPolytope, tol: float | None) -> ContainmentResult:
+    """V in V: one LP per inner vertex (ray) — a convex (conic) combination of outer's."""
+    from polycdpr.sets import _lp
+
+    method = "V-in-V (LP per vertex)"
+    X = inner.vertices
+    if X.shape[0] == 0:
+        return _empty_inner(method)
+    if outer.vertices.shape[0] == 0:
+        return ContainmentResult(False, float("-inf"), X[0].copy(), method)
+    t = lp_rtol(tol)
+    scale = _scale(X, outer.vertices)
+    dist = _lp.hull_distance(X, outer.vertices, outer.rays, outer.lines)
+    k = int(np.argmax(dist))
+    if dist[k] > t * scale:
+        return ContainmentResult(False, -float(dist[k]), X[k].copy(), method)
+    dirs = _recession_directions(inner)
+    if dirs.shape[0]:
+        # a direction r of inner is a recession direction of outer iff r lies in
+        # cone(rays) + span(lines), i.e. its distance to that cone is 0
+        origin = np.zeros((1, outer.ambient_dim))
+        rd = _lp.hull_distance(dirs, origin, outer.rays, outer.lines)
+        k = int(np.argmax(rd))
+        if rd[k] > t:
+            # dist_inf(x0 + s r, outer) >= s·rd - 2·scale, so this s puts the
+            # witness at least max(scale, 1) away from the outer set
+            s = (2.0 * scale + max(scale, 1.0)) / rd[k]
+            w = X[0] + s * dirs[k]
+            return ContainmentResult(False, float("-inf"), w, method)
+    return ContainmentResult(True, -float(max(dist.max(), 0.0)), None, method)
+
+
+def _via_outer_h(outer: ConvexSet, inner: ConvexSet, tol: float | None) -> ContainmentResult:
+    """Anything in a V-polytope or zonotope: bring the outer set to H first."""
+    res = contains(outer.to_h(), inner, tol)
+    return ContainmentResult(
+        res.contained, res.margin, res.witness, f"{res.method} (outer {type(outer).__name__}->H)"
+    )
+
+
+def _box_in_box(outer: Box, inner: Box, tol: float | None) -> ContainmentResult:
+    """Box in box, closed form: ``lo_o <= lo_i`` and ``hi_i <= hi_o``."""
+    t = rtol(tol)
+    lo_o, hi_o, lo_i, hi_i = outer.lo, outer.hi, inner.lo, inner.hi
+    s_hi = hi_o - hi_i
+    s_lo = lo_i - lo_o
+    slack = np.concatenate((s_hi, s_lo))
+    scale = max(
+        float(np.abs(hi_o).max(initial=0.0)), float(np.abs(lo_o).max(initial=0.0)),
+        float(np.abs(hi_i).max(initial=0.0)), float(np.abs(lo_i).max(initial=0.0)), TINY,
+    )
+    ok, margin, i = _from_slacks(slack, scale, t)
+    if ok:
+        return ContainmentResult(True, margin, None, "box-in-box")
+    d = lo_o.shape[0]
+    w = 0.5 * (lo_i + hi_i)
+    if i < d:
+        w[i] = hi_i[i]
+    else:
+        w[i - d] = lo_i[i - d]
+    return ContainmentResult(False, margin, w, "box-in-box")
+
+
+def _ensure_table() -> None:
+    """Fill the table on first use (the set classes import lazily)."""
+    if _BUILTIN_LOADED[0]:
+        return
+    from polycdpr.sets.hpolytope import HPolytope
+    from polycdpr.sets.vpolytope import VPolytope
+    from polycdpr.sets.zonotope import Box, Zonotope
+
+    builtin: dict[tuple[type, type], Method] = {
+        (HPolytope, HPolytope): _h_in_h,
+        (HPolytope, VPolytope): _v_in_h,
+        (HPolytope, Zonotope): _zonotope_in_h,
+        (VPolytope, VPolytope): _v_in_v,
+        (VPolytope, HPolytope): _via_outer_h,
+        (VPolytope, Zonotope): _via_outer_h,
+        (Zonotope, HPolytope): _via_outer_h,
+        (Zonotope, VPolytope): _via_outer_h,
+        (Zonotope, Zonotope): _via_outer_h,
+        (Box, Box): _box_in_box,
+    }
+    # entries registered by users take precedence over the built-in ones
+    for key, fn in builtin.items():
+        _TABLE.setdefault(key, fn)
+    _RESOLVED.clear()
+    _BUILTIN_LOADED[0] = True
