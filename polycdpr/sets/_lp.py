@@ -1,0 +1,445 @@
+"""Linear programs of :mod:`polycdpr.sets`: the only module that imports Clarabel.
+
+Functions (all take plain numpy arrays; rows of ``A`` need not be normalised):
+
+``linprog(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, *, maximize=False) -> LPResult``
+    One LP ``min/max c·x  s.t.  A_ub x <= b_ub, A_eq x = b_eq``.  ``LPResult.status``
+    is ``"optimal"``, ``"infeasible"`` or ``"unbounded"``; anything else raises
+    :class:`~polycdpr.errors.NumericalError`.
+``support_values(D, A, b, Aeq=None, beq=None) -> (values, points)``
+    The support function of the H-polytope for every direction (row) of ``D``,
+    one factorised problem whose cost vector is updated per direction.  ``+inf``
+    where unbounded; raises :class:`~polycdpr.errors.InvalidInputError` when the
+    polytope is empty.
+``chebyshev_ball(A, b, Aeq=None, beq=None, *, norms=None, r_max=None) -> LPResult``
+    ``max r  s.t.  A x + r * norms <= b, Aeq x = beq, r >= 0 (, r <= r_max)``;
+    ``x = result.x[:-1]``, ``r = result.x[-1]``.
+``implicit_equalities(A, b, Aeq=None, beq=None, tol=None) -> mask | None``
+    Which inequality rows hold with equality on the whole set (``None`` if empty).
+``redundant_rows(A, b, Aeq=None, beq=None, tol=None) -> mask``
+    Rows that can be removed without changing the set (removed one after the
+    other, so of two duplicates exactly one is kept).
+``hull_distance(X, V, R=None, L=None) -> (N,)``
+    The infinity-norm distance of each point (row of ``X``) to
+    ``conv(V) + cone(R) + span(L)``: 0 for a member.
+``is_positively_spanning(A, Aeq=None) -> bool``
+    Whether ``{y : A y <= 0, Aeq y = 0} = {0}`` (the H-polytope is bounded).
+
+Results are accurate to Clarabel's tolerance (relative errors of a few 1e-9):
+predicates fed by them must use :func:`polycdpr.sets.tolerance.lp_rtol`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from polycdpr.errors import InvalidInputError, NumericalError
+from polycdpr.sets import tolerance
+
+__all__ = [
+    "LPResult",
+    "chebyshev_ball",
+    "hull_distance",
+    "implicit_equalities",
+    "is_positively_spanning",
+    "linprog",
+    "redundant_rows",
+    "support_values",
+]
+
+Status = Literal["optimal", "infeasible", "unbounded"]
+Array = NDArray[np.float64]
+
+_S = clarabel.SolverStatus
+_STATUS: dict[object, Status] = {
+    _S.Solved: "optimal",
+    _S.PrimalInfeasible: "infeasible",
+    _S.DualInfeasible: "unbounded",
+}
+
+
+@dataclass(frozen=True)
+class LPResult:
+    """The outcome of one LP.
+
+    Attributes
+    ----------
+    status : {"optimal", "infeasible", "unbounded"}
+    x : ndarray
+        The primal solution (optimal), or a direction of unboundedness
+        (unbounded), or zeros (infeasible).
+    value : float
+        ``c·x`` at the optimum; ``+inf``/``-inf`` when unbounded (in the sense
+        of the objective), ``nan``-free: ``+inf`` for minimisation when infeasible.
+    z : ndarray
+        The multipliers of the inequality rows (>= 0 at an optimum).
+    y : ndarray
+        The multipliers of the equality rows.
+    """
+
+    status: Status
+    x: Array
+    value: float
+    z: Array
+    y: Array
+
+
+def _settings() -> clarabel.DefaultSettings:
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    # presolve drops rows with infinite bounds only; we never pass those, and keeping the
+    # problem shape fixed lets update() reuse the factorisation.
+    s.presolve_enable = False
+    return s
+
+
+def _as2d(M: Array | None, n: int) -> Array:
+    return np.zeros((0, n)) if M is None else np.asarray(M, dtype=float).reshape(-1, n)
+
+
+def _as1d(v: Array | None) -> Array:
+    return np.zeros(0) if v is None else np.asarray(v, dtype=float).reshape(-1)
+
+
+class _Problem:
+    """A Clarabel LP ``min q·x  s.t.  A_eq x = b_eq, A_ub x <= b_ub`` kept for updates."""
+
+    def __init__(self, q: Array, A_ub: Array, b_ub: Array, A_eq: Array, b_eq: Array) -> None:
+        n = q.shape[0]
+        self.n, self.p, self.m = n, A_eq.shape[0], A_ub.shape[0]
+        # Clarabel needs at least one constraint row; 0·x <= 1 is harmless.
+        if self.p + self.m == 0:
+            A_ub, b_ub, self.m = np.zeros((1, n)), np.ones(1), 1
+        A = sp.csc_matrix(np.vstack([A_eq, A_ub]))
+        self.b = np.concatenate([b_eq, b_ub])
+        cones = []
+        if self.p:
+            cones.append(clarabel.ZeroConeT(self.p))
+        if self.m:
+            cones.append(clarabel.NonnegativeConeT(self.m))
+        P = sp.csc_matrix((n, n))
+        self.solver = clarabel.DefaultSolver(P, q, A, self.b, cones, _settings())
+
+    def solve(self, q: Array | None = None, b: Array | None = None) -> tuple[Status, Array, Array]:
+        if q is not None or b is not None:
+            kw: dict[str, Array] = {}
+            if q is not None:
+                kw["q"] = q
+            if b is not None:
+                kw["b"] = b
+            self.solver.update(**kw)
+        sol = self.solver.solve()
+        status = _STATUS.get(sol.status)
+        if status is None:
+            raise NumericalError(f"Clarabel did not solve the LP: status {sol.status}")
+        return status, np.asarray(sol.x, dtype=float), np.asarray(sol.z, dtype=float)
+
+
+def linprog(
+    c: Array,
+    A_ub: Array | None = None,
+    b_ub: Array | None = None,
+    A_eq: Array | None = None,
+    b_eq: Array | None = None,
+    *,
+    maximize: bool = False,
+) -> LPResult:
+    """Solve ``min (or max) c·x  s.t.  A_ub x <= b_ub, A_eq x = b_eq`` (x free).
+
+    Algorithm
+    ---------
+    Clarabel's interior-point method (Goulart and Chen, "Clarabel: An
+    interior-point solver for conic programs with quadratic objectives", 2024)
+    called directly, without the cvxpy modelling layer.
+
+    Raises
+    ------
+    NumericalError
+        When Clarabel stops with any status other than solved, primal
+        infeasible or dual infeasible (unbounded).
+    """
+    c = np.asarray(c, dtype=float).reshape(-1)
+    n = c.shape[0]
+    Au, bu, Ae, be = _as2d(A_ub, n), _as1d(b_ub), _as2d(A_eq, n), _as1d(b_eq)
+    q = -c if maximize else c
+    prob = _Problem(q, Au, bu, Ae, be)
+    status, x, z = prob.solve()
+    y, zu = z[: prob.p], z[prob.p : prob.p + Au.shape[0]]
+    sign = -1.0 if maximize else 1.0
+    if status == "optimal":
+        value = float(c @ x)
+    elif status == "unbounded":
+        value = -np.inf * sign
+    else:
+        value = np.inf * sign
+        x = np.zeros(n)
+    return LPResult(status, x, value, zu, y)
+
+
+def support_values(
+    D: Array, A: Array, b: Array, Aeq: Array | None = None, beq: Array | None = None
+) -> tuple[Array, Array]:
+    """``h(d) = max {d·x : A x <= b, Aeq x = beq}`` for every row d of ``D``.
+
+    Returns ``(values (N,), points (N, n))``: a maximiser per direction, or,
+    where the value is ``+inf``, a direction of unboundedness.
+
+    Algorithm
+    ---------
+    One Clarabel problem set up once; only the cost vector changes between
+    directions (``DefaultSolver.update``), so the KKT structure is reused.
+    """
+    D = np.asarray(D, dtype=float)
+    n = D.shape[1]
+    A, b, Ae, be = _as2d(A, n), _as1d(b), _as2d(Aeq, n), _as1d(beq)
+    values = np.empty(D.shape[0])
+    points = np.zeros((D.shape[0], n))
+    if D.shape[0] == 0:
+        return values, points
+    prob = _Problem(-D[0], A, b, Ae, be)
+    for i in range(D.shape[0]):
+        status, x, _ = prob.solve(q=-D[i] if i else None)
+        if status == "infeasible":
+            raise InvalidInputError("support of an empty set is undefined (the polytope is empty)")
+        points[i] = x
+        values[i] = D[i] @ x if status == "optimal" else np.inf
+    return values, points
+
+
+def chebyshev_ball(
+    A: Array,
+    b: Array,
+    Aeq: Array | None = None,
+    beq: Array | None = None,
+    *,
+    norms: Array | None = None,
+    r_max: float | None = None,
+) -> LPResult:
+    """The largest ball ``{x + r u : ||u|| <= 1}`` inside ``{A x <= b, Aeq x = beq}``.
+
+    ``norms`` replaces the row norms (e.g. the norms of the rows projected onto
+    the affine hull, for a ball relative to it).  The LP variable is ``(x, r)``.
+
+    Algorithm
+    ---------
+    The Chebyshev-centre LP ``max r  s.t.  a_i·x + ||a_i|| r <= b_i`` (Boyd and
+    Vandenberghe, "Convex Optimization", 2004, section 8.5.1).
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[1]
+    b = _as1d(b)
+    Ae, be = _as2d(Aeq, n), _as1d(beq)
+    w = np.linalg.norm(A, axis=1) if norms is None else np.asarray(norms, dtype=float)
+    rows = [np.hstack([A, w[:, None]]), np.hstack([np.zeros((1, n)), [[-1.0]]])]
+    rhs = [b, np.zeros(1)]
+    if r_max is not None:
+        rows.append(np.hstack([np.zeros((1, n)), [[1.0]]]))
+        rhs.append(np.array([r_max]))
+    c = np.zeros(n + 1)
+    c[-1] = 1.0
+    return linprog(
+        c, np.vstack(rows), np.concatenate(rhs), np.hstack([Ae, np.zeros((Ae.shape[0], 1))]), be,
+        maximize=True,
+    )
+
+
+def implicit_equalities(
+    A: Array, b: Array, Aeq: Array | None = None, beq: Array | None = None, tol: float | None = None
+) -> NDArray[np.bool_] | None:
+    """Mask of the rows of ``A x <= b`` that are tight everywhere on the set.
+
+    Returns ``None`` when the set is empty.  Rows are normalised internally; a
+    row counts as strict when some point of the set has slack above
+    ``lp_rtol(tol) * max(|b|)`` (a slab thinner than that, relative to the
+    set's scale, is treated as flat).
+
+    Algorithm
+    ---------
+    Iterated "maximise the common slack" LP (Fukuda, "Polyhedral computation",
+    2020, section 7.2): ``max t  s.t.  a_i·x + t <= b_i`` for the undecided rows
+    ``I``, ``t <= 1``.  If ``t* > 0`` no row of ``I`` is implicit.  If ``t* = 0``
+    the multipliers of ``I`` are a certificate ``sum y_i a_i = 0,
+    sum y_i b_i = 0, y >= 0``, so every row with ``y_i > 0`` is implicit; rows
+    with positive slack at the optimum are strict.  Each round decides at least
+    one row.
+    """
+    A = np.asarray(A, dtype=float)
+    m, n = A.shape
+    An, bn, nz = _normalise(A, _as1d(b))
+    Ae, be = _as2d(Aeq, n), _as1d(beq)
+    rt = tolerance.lp_rtol(tol)
+    scale = _scale(bn, be)
+    eps = rt * scale
+    if np.any(~nz & (bn < -eps)):
+        return None
+    implicit = np.zeros(m, dtype=bool)
+    # zero rows 0 <= b_i with b_i >= -eps say nothing; they are never moved to equalities
+    undecided = nz.copy()
+    while True:
+        S = np.flatnonzero(undecided)
+        K = np.flatnonzero(nz & ~undecided & ~implicit)
+        Aub = np.vstack([
+            np.hstack([An[S], np.ones((S.size, 1))]),
+            np.hstack([An[K], np.zeros((K.size, 1))]),
+            np.hstack([np.zeros((1, n)), np.ones((1, 1))]),
+        ])
+        bub = np.concatenate([bn[S], bn[K], [max(scale, 1.0)]])
+        E = np.vstack([Ae, An[implicit]])
+        e = np.concatenate([be, bn[implicit]])
+        c = np.zeros(n + 1)
+        c[-1] = 1.0
+        res = linprog(c, Aub, bub, np.hstack([E, np.zeros((E.shape[0], 1))]), e, maximize=True)
+        if res.status == "infeasible":
+            return None
+        if res.status == "unbounded":
+            raise NumericalError("implicit-equality LP reported unbounded although t is capped")
+        t = res.x[-1]
+        if S.size == 0 or t > eps:
+            return implicit
+        if t < -eps:
+            return None
+        zS = res.z[: S.size]
+        slack = bn[S] - An[S] @ res.x[:-1]
+        new = (zS >= np.sqrt(rt) * zS.max()) & (slack <= eps)
+        if not new.any():
+            raise NumericalError(
+                "implicit-equality LP: zero common slack but no multiplier certificate"
+            )
+        implicit[S[new]] = True
+        undecided[S[new]] = False
+        undecided[S[~new & (slack > eps)]] = False
+
+
+def _scale(*arrays: Array) -> float:
+    """The largest magnitude in the arrays (0 when all are empty)."""
+    return float(max((np.abs(a).max(initial=0.0) for a in arrays), default=0.0))
+
+
+def _normalise(A: Array, b: Array) -> tuple[Array, Array, NDArray[np.bool_]]:
+    """Rows scaled to unit 2-norm; zero rows kept as they are. Returns (A, b, nonzero)."""
+    nrm = np.linalg.norm(A, axis=1)
+    nz = nrm > 0
+    d = np.where(nz, nrm, 1.0)
+    return A / d[:, None], b / d, nz
+
+
+def redundant_rows(
+    A: Array, b: Array, Aeq: Array | None = None, beq: Array | None = None, tol: float | None = None
+) -> NDArray[np.bool_]:
+    """Mask of inequality rows that can be dropped without changing a non-empty set.
+
+    Rows are tested one after the other against the rows still kept, so of
+    several identical rows exactly one survives.  Zero rows with ``b_i >= 0``
+    are redundant.
+
+    Algorithm
+    ---------
+    Row ``i`` is redundant iff ``max a_i·x`` over the other kept rows and
+    ``a_i·x <= b_i + s`` (``s`` the set's scale, so the LP stays bounded) does
+    not exceed ``b_i`` (Fukuda, "Polyhedral computation", 2020, section 7.1).
+    The comparison uses ``lp_rtol(tol)`` times the scale.
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[1]
+    An, bn, nz = _normalise(A, _as1d(b))
+    Ae, be = _as2d(Aeq, n), _as1d(beq)
+    scale = max(_scale(bn, be), 1.0)
+    eps = tolerance.lp_rtol(tol) * scale
+    keep = nz | (bn < 0)
+    for i in np.flatnonzero(nz):
+        keep[i] = False
+        rows = np.vstack([An[keep], An[i : i + 1]])
+        rhs = np.concatenate([bn[keep], [bn[i] + scale]])
+        res = linprog(An[i], rows, rhs, Ae, be, maximize=True)
+        if res.status == "infeasible":
+            raise InvalidInputError("redundancy removal needs a non-empty set")
+        if res.status == "unbounded":
+            raise NumericalError("redundancy LP reported unbounded although the row is capped")
+        if res.value > bn[i] + eps:
+            keep[i] = True
+    return ~keep
+
+
+def hull_distance(
+    X: Array, V: Array, R: Array | None = None, L: Array | None = None
+) -> Array:
+    """Infinity-norm distance of every row of ``X`` to ``conv(V) + cone(R) + span(L)``.
+
+    Algorithm
+    ---------
+    ``min t  s.t.  -t <= V^T l + R^T m + L^T n - x <= t, sum l = 1, l, m >= 0``:
+    one Clarabel problem; only the right-hand side changes between points.
+    """
+    X = np.asarray(X, dtype=float)
+    V = np.asarray(V, dtype=float)
+    d = V.shape[1]
+    R, L = _as2d(R, d), _as2d(L, d)
+    if V.shape[0] == 0:
+        raise InvalidInputError("distance to an empty set is undefined")
+    nv, nr, nl = V.shape[0], R.shape[0], L.shape[0]
+    nvar = nv + nr + nl + 1
+    G = np.hstack([V.T, R.T, L.T])  # (d, nv+nr+nl)
+    one = np.ones((d, 1))
+    # rows: G w - t <= x ; -G w - t <= -x ; -l <= 0 ; -m <= 0
+    Aub = np.vstack([
+        np.hstack([G, -one]),
+        np.hstack([-G, -one]),
+        np.hstack([-np.eye(nv + nr), np.zeros((nv + nr, nl + 1))]),
+    ])
+    Aeq = np.hstack([np.ones((1, nv)), np.zeros((1, nr + nl + 1))])
+    q = np.zeros(nvar)
+    q[-1] = 1.0
+    zeros = np.zeros(nv + nr)
+    out = np.empty(X.shape[0])
+    prob: _Problem | None = None
+    for i, x in enumerate(X):
+        bub = np.concatenate([x, -x, zeros])
+        if prob is None:
+            prob = _Problem(q, Aub, bub, Aeq, np.ones(1))
+            status, w, _ = prob.solve()
+        else:
+            status, w, _ = prob.solve(b=np.concatenate([np.ones(1), bub]))
+        if status != "optimal":
+            raise NumericalError(f"hull-distance LP ended {status} (always feasible, bounded)")
+        out[i] = max(w[-1], 0.0)
+    return out
+
+
+def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
+    """Whether ``{y : A y <= 0, Aeq y = 0}`` is ``{0}``.
+
+    Algorithm
+    ---------
+    Stiemke's lemma: the cone is ``{0}`` iff ``[A; Aeq]`` has full column rank
+    and some ``l >= 1`` gives ``A^T l`` in the row space of ``Aeq``
+    (``A^T l + Aeq^T u = 0``): one feasibility LP.
+    """
+    A = np.asarray(A, dtype=float)
+    m, n = A.shape
+    Ae = _as2d(Aeq, n)
+    An, _, nz = _normalise(A, np.zeros(m))
+    An = An[nz]
+    stacked = np.vstack([An, Ae])
+    if stacked.shape[0] < n:
+        return False
+    s = np.linalg.svd(stacked, compute_uv=False)
+    if s.size < n or s[-1] <= tolerance.rtol() * s[0] * max(stacked.shape):
+        return False
+    k, p = An.shape[0], Ae.shape[0]
+    if k == 0:
+        return True  # full-rank equalities: a point
+    # variables (l (k), u (p)); A^T l + Aeq^T u = 0 ; l >= 1
+    res = linprog(
+        np.zeros(k + p),
+        np.hstack([-np.eye(k), np.zeros((k, p))]),
+        -np.ones(k),
+        np.hstack([An.T, Ae.T]),
+        np.zeros(n),
+    )
+    return res.status == "optimal"

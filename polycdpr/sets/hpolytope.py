@@ -1,0 +1,448 @@
+"""H-polytopes ``{x : A x <= b, Aeq x = beq}`` (possibly unbounded, empty or flat)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
+from polycdpr.sets import _cdd, _lp, tolerance
+from polycdpr.sets._checks import as_finite, as_matrix, as_points, as_vector
+from polycdpr.sets.base import ConvexSet
+
+if TYPE_CHECKING:
+    from polycdpr.sets.vpolytope import VPolytope
+
+__all__ = ["HPolytope"]
+
+Array = NDArray[np.float64]
+
+
+def _frozen(a: Array) -> Array:
+    out = np.array(a, dtype=float, copy=True)
+    out.flags.writeable = False
+    return out
+
+
+class HPolytope(ConvexSet):
+    """The polyhedron ``{x in R^d : A x <= b, Aeq x = beq}``.
+
+    Parameters
+    ----------
+    A : array_like, shape (m, d)
+        Inequality rows; ``(0, d)`` for none.
+    b : array_like, shape (m,)
+    Aeq : array_like, shape (p, d), optional
+        Equality rows (a lower-dimensional set carries them).
+    beq : array_like, shape (p,), optional
+        Required exactly when ``Aeq`` is given.
+
+    Notes
+    -----
+    Immutable: the arrays are stored as read-only copies.  Emptiness,
+    boundedness, the affine dimension and the V-representation are computed
+    on first use and cached (tri-state caches, as CORA does).
+    """
+
+    def __init__(
+        self,
+        A: ArrayLike,
+        b: ArrayLike,
+        Aeq: ArrayLike | None = None,
+        beq: ArrayLike | None = None,
+    ) -> None:
+        A_ = as_matrix("A", A)
+        d = A_.shape[1]
+        if d == 0:
+            raise InvalidInputError("A must have at least one column (the ambient dimension)")
+        b_ = as_vector("b", b, A_.shape[0]) if A_.shape[0] else _empty_vector("b", b)
+        if (Aeq is None) != (beq is None):
+            raise InvalidInputError("Aeq and beq must be given together")
+        if Aeq is None:
+            Ae, be = np.zeros((0, d)), np.zeros(0)
+        else:
+            Ae = as_matrix("Aeq", Aeq, cols=d)
+            be = as_vector("beq", beq, Ae.shape[0]) if Ae.shape[0] else _empty_vector("beq", beq)
+        self._A, self._b = _frozen(A_), _frozen(b_)
+        self._Aeq, self._beq = _frozen(Ae), _frozen(be)
+        self._empty: bool | None = None
+        self._bounded: bool | None = None
+        self._dim: int | None = None
+        self._v: VPolytope | None = None
+        self._minimal: HPolytope | None = None
+
+    # ---- attributes ----------------------------------------------------------
+
+    @property
+    def A(self) -> Array:
+        """Inequality matrix, shape (m, d) (read-only)."""
+        return self._A
+
+    @property
+    def b(self) -> Array:
+        """Inequality offsets, shape (m,) (read-only)."""
+        return self._b
+
+    @property
+    def Aeq(self) -> Array:
+        """Equality matrix, shape (p, d), p = 0 when none (read-only)."""
+        return self._Aeq
+
+    @property
+    def beq(self) -> Array:
+        """Equality offsets, shape (p,) (read-only)."""
+        return self._beq
+
+    @property
+    def ambient_dim(self) -> int:
+        return int(self._A.shape[1])
+
+    # ---- predicates --------------------------------------------------------------
+
+    def is_empty(self) -> bool:
+        """Whether no point satisfies the constraints.
+
+        Algorithm
+        ---------
+        Feasibility of the Chebyshev-centre LP (capped radius), by Clarabel.
+        """
+        if self._empty is None:
+            An, bn, _ = _lp._normalise(self._A, self._b)
+            cap = max(_lp._scale(bn, self._beq), 1.0)
+            res = _lp.chebyshev_ball(An, bn, self._Aeq, self._beq, r_max=cap)
+            self._empty = res.status == "infeasible"
+        return self._empty
+
+    def is_bounded(self) -> bool:
+        """Whether the set is bounded (the empty set is).
+
+        Algorithm
+        ---------
+        The recession cone ``{y : A y <= 0, Aeq y = 0}`` is ``{0}`` iff, by
+        Stiemke's lemma, ``[A; Aeq]`` has full column rank and ``A^T l`` lies in
+        the row space of ``Aeq`` for some ``l >= 1`` (one LP).
+        """
+        if self._bounded is None:
+            self._bounded = self.is_empty() or _lp.is_positively_spanning(self._A, self._Aeq)
+        return self._bounded
+
+    def dim(self) -> int:
+        """Affine dimension: ``d - rank`` of the equalities (given and implicit); -1 if empty.
+
+        Algorithm
+        ---------
+        Implicit equalities by the iterated common-slack LP
+        (:func:`polycdpr.sets._lp.implicit_equalities`), then the rank of the
+        equality rows by SVD.
+        """
+        if self._dim is None:
+            if self.is_empty():
+                self._dim = -1
+            else:
+                self._dim = self.minimal()._dim_of_equalities()
+        return self._dim
+
+    def _dim_of_equalities(self) -> int:
+        return self.ambient_dim - _rank(self._Aeq)
+
+    def contains_points(self, X: ArrayLike, tol: float | None = None) -> Any:
+        """Which rows of ``X`` satisfy every constraint, within ``rtol(tol)``.
+
+        A row ``a·x <= b`` (normalised to ``||a|| = 1``) holds when
+        ``a·x - b <= tol * max(|b|, ||x||)``; equalities likewise with ``|.|``.
+        Returns an (N,) bool array, or a bool for a single point (d,).
+        """
+        P, single = as_points("X", X, self.ambient_dim)
+        rt = tolerance.rtol(tol)
+        if self.is_empty():
+            out = np.zeros(P.shape[0], dtype=bool)
+        else:
+            out = _satisfies(self._A, self._b, self._Aeq, self._beq, P, rt)
+        return bool(out[0]) if single else out
+
+    # ---- support function ----------------------------------------------------
+
+    def support(self, D: ArrayLike) -> Any:
+        """Support values ``max {d·x : x in P}`` for directions as rows of ``D``.
+
+        ``+inf`` in directions of unboundedness.
+
+        Algorithm
+        ---------
+        Closed form ``max V d`` when the V-representation is cached and the set
+        is bounded; otherwise one Clarabel LP per direction on a single
+        factorised problem (:func:`polycdpr.sets._lp.support_values`).  LP values
+        carry relative errors of about 1e-9 (see ``tolerance.lp_rtol``).
+
+        Raises
+        ------
+        InvalidInputError
+            On an empty set, or malformed ``D``.
+        """
+        Dm, single = as_points("D", D, self.ambient_dim)
+        if self.is_empty():
+            raise InvalidInputError("support of an empty set is undefined")
+        if self._v is not None and self._v.is_bounded():
+            vals = self._v.support(Dm)
+        else:
+            vals, _ = _lp.support_values(Dm, self._A, self._b, self._Aeq, self._beq)
+        return float(vals[0]) if single else vals
+
+    # ---- conversions -----------------------------------------------------------
+
+    def to_h(self) -> HPolytope:
+        """This set (already an H-representation)."""
+        return self
+
+    def to_v(self) -> VPolytope:
+        """The V-representation (vertices, rays, lines) by cdd; cached.
+
+        Algorithm
+        ---------
+        :func:`polycdpr.sets._cdd.h_to_v`: cdd's double description after row
+        normalisation, a shift to the Chebyshev centre and unit scaling,
+        verified afterwards.  An empty set gives vertices of shape (0, d).
+        """
+        if self._v is None:
+            from polycdpr.sets.vpolytope import VPolytope
+
+            if self.is_empty():
+                V = np.zeros((0, self.ambient_dim))
+                R = L = V
+            else:
+                V, R, L = _cdd.h_to_v(self._A, self._b, self._Aeq, self._beq)
+                if V.shape[0] == 0:
+                    raise NumericalError("cdd found no vertex although the LP found a point")
+            vp = VPolytope(V, R, L)
+            vp._h = self
+            self._v = vp
+            if self._bounded is None:
+                self._bounded = vp.is_bounded()
+        return self._v
+
+    @property
+    def vertices(self) -> Array:
+        """The vertices, rows of shape (n, d) ((0, d) if empty).
+
+        Raises
+        ------
+        UnboundedError
+            If the set is unbounded (use :meth:`to_v` for rays and lines).
+        """
+        if not self.is_bounded():
+            raise UnboundedError("vertices of an unbounded H-polytope; use to_v() for rays/lines")
+        return self.to_v().vertices
+
+    # ---- operations ---------------------------------------------------------
+
+    def linear_map(self, M: ArrayLike) -> HPolytope:
+        """The image ``{M x : x in P}`` for M (p, d), as an H-polytope.
+
+        Algorithm
+        ---------
+        Image on the V-representation (Polyhedra.jl's choice): vertices, rays
+        and lines mapped row-wise, then V-to-H by cdd with ``lin_set``, so a
+        rank-deficient map yields a lower-dimensional set with equalities.
+        """
+        Mm = self._check_map(M)
+        if self.is_empty():
+            return _empty_h(Mm.shape[0])
+        return self.to_v().linear_map(Mm).to_h()
+
+    def preimage(self, M: ArrayLike) -> HPolytope:
+        """``{x : M x in P}`` for M (d, n): rows ``A M x <= b``, ``Aeq M x = beq``.
+
+        Unbounded along ``ker M`` when M is rank-deficient (not an error).
+        """
+        Mm = as_matrix("M", M, rows=self.ambient_dim)
+        if Mm.shape[1] == 0:
+            raise InvalidInputError("M must have at least one column")
+        return HPolytope(self._A @ Mm, self._b, self._Aeq @ Mm, self._beq)
+
+    def __and__(self, other: object) -> HPolytope:
+        """Intersection: the constraints of both sets stacked."""
+        if not isinstance(other, ConvexSet):
+            return NotImplemented
+        if other.ambient_dim != self.ambient_dim:
+            raise InvalidInputError(
+                f"intersection of sets in R^{self.ambient_dim} and R^{other.ambient_dim}"
+            )
+        Q = other.to_h()
+        return HPolytope(
+            np.vstack([self._A, Q.A]),
+            np.concatenate([self._b, Q.b]),
+            np.vstack([self._Aeq, Q.Aeq]),
+            np.concatenate([self._beq, Q.beq]),
+        )
+
+    def normalized(self) -> HPolytope:
+        """Same set, every row of unit 2-norm.
+
+        Zero rows ``0 <= b_i`` with ``b_i >= 0`` (and ``0 = 0``) are dropped; an
+        impossible zero row is kept as ``0 <= -1`` (or ``0 = 1``).
+        """
+        A, b = _unit_or_flag(self._A, self._b, equality=False)
+        Ae, be = _unit_or_flag(self._Aeq, self._beq, equality=True)
+        out = HPolytope(A, b, Ae, be)
+        out._empty, out._bounded, out._dim = self._empty, self._bounded, self._dim
+        return out
+
+    def minimal(self, tol: float | None = None) -> HPolytope:
+        """An irredundant description of the same set.
+
+        Implicit equalities are moved to ``Aeq``; ``Aeq`` is reduced to
+        orthonormal independent rows; inequalities are projected onto the
+        affine hull and redundant ones removed.  An empty set gives the
+        canonical ``0 <= -1``.
+
+        Algorithm
+        ---------
+        Implicit equalities by iterated common-slack LPs, redundancy by one LP
+        per row tested against the rows kept so far (Fukuda, "Polyhedral
+        computation", 2020, sections 7.1-7.2), all in Clarabel, after row
+        normalisation.
+        """
+        if tol is None and self._minimal is not None:
+            return self._minimal
+        d = self.ambient_dim
+        if self.is_empty():
+            out = _empty_h(d)
+        else:
+            P = self.normalized()
+            imp = _lp.implicit_equalities(P.A, P.b, P.Aeq, P.beq, tol)
+            if imp is None:
+                out = _empty_h(d)
+            else:
+                E = np.vstack([P.Aeq, P.A[imp]])
+                e = np.concatenate([P.beq, P.b[imp]])
+                A, b = P.A[~imp], P.b[~imp]
+                basis, x_p = _orthonormal_equalities(E, e)
+                # project the inequalities onto the affine hull {x_p + null(basis)}
+                if basis.shape[0]:
+                    b = b - A @ x_p
+                    A = A - (A @ basis.T) @ basis
+                    b = b + A @ x_p
+                A, b = _unit_or_flag(A, b, equality=False)
+                if A.shape[0]:
+                    red = _lp.redundant_rows(A, b, basis, basis @ x_p, tol)
+                    A, b = A[~red], b[~red]
+                out = HPolytope(A, b, basis, basis @ x_p)
+                out._empty = False
+                out._dim = d - basis.shape[0]
+        out._minimal = out
+        if tol is None:
+            self._minimal = out
+        if self._dim is None:
+            self._dim = out._dim
+        return out
+
+    def chebyshev_center(self) -> tuple[Array, float]:
+        """The centre and radius of the largest ball inside the set.
+
+        For a lower-dimensional set the ball is taken within its affine hull
+        (implicit equalities are found first), so the radius is positive for
+        every non-empty set that is not a single point.  An unbounded set whose
+        balls grow without limit gives radius ``inf`` and some point of the set.
+
+        Algorithm
+        ---------
+        The Chebyshev-centre LP (Boyd and Vandenberghe, "Convex Optimization",
+        section 8.5.1) on the minimal description, with row norms measured
+        after projection onto the affine hull.
+
+        Raises
+        ------
+        InvalidInputError
+            If the set is empty.
+        """
+        if self.is_empty():
+            raise InvalidInputError("the Chebyshev centre of an empty set is undefined")
+        P = self.minimal()
+        # P.A is already projected onto the affine hull, so its row norms are the relative ones
+        res = _lp.chebyshev_ball(P.A, P.b, P.Aeq, P.beq)
+        if res.status == "optimal":
+            return res.x[:-1].copy(), max(float(res.x[-1]), 0.0)
+        if res.status == "unbounded":
+            cap = max(_lp._scale(P.b, P.beq), 1.0)
+            res = _lp.chebyshev_ball(P.A, P.b, P.Aeq, P.beq, r_max=cap)
+            if res.status == "optimal":
+                return res.x[:-1].copy(), float(np.inf)
+        raise NumericalError(f"Chebyshev-centre LP ended {res.status} on a non-empty set")
+
+    def __repr__(self) -> str:
+        return (
+            f"<HPolytope in R^{self.ambient_dim}: {self._A.shape[0]} inequalities, "
+            f"{self._Aeq.shape[0]} equalities>"
+        )
+
+
+# ---- helpers ------------------------------------------------------------------
+
+
+def _empty_vector(name: str, v: Any) -> Array:
+    arr = as_finite(name, v) if v is not None else np.zeros(0)
+    if arr.size != 0:
+        raise InvalidInputError(f"{name} must be empty when its matrix has no rows: {arr.shape}")
+    return np.zeros(0)
+
+
+def _empty_h(d: int) -> HPolytope:
+    out = HPolytope(np.zeros((1, d)), np.array([-1.0]))
+    out._empty, out._bounded, out._dim = True, True, -1
+    out._minimal = out
+    return out
+
+
+def _rank(M: Array) -> int:
+    if M.shape[0] == 0:
+        return 0
+    s = np.linalg.svd(M, compute_uv=False)
+    return int(np.sum(s > tolerance.rtol() * s[0] * max(M.shape))) if s[0] > 0 else 0
+
+
+def _orthonormal_equalities(E: Array, e: Array) -> tuple[Array, Array]:
+    """An orthonormal basis of the row space of E and the least-norm solution x_p."""
+    d = E.shape[1]
+    if E.shape[0] == 0:
+        return np.zeros((0, d)), np.zeros(d)
+    U, s, Vt = np.linalg.svd(E, full_matrices=False)
+    r = int(np.sum(s > tolerance.rtol() * s[0] * max(E.shape))) if s[0] > 0 else 0
+    x_p = Vt[:r].T @ ((U[:, :r].T @ e) / s[:r])
+    return Vt[:r], x_p
+
+
+def _unit_or_flag(A: Array, b: Array, *, equality: bool) -> tuple[Array, Array]:
+    """Rows scaled to unit norm; trivially true zero rows dropped, false ones kept as
+    one canonical ``0 <= -1`` (``0 = 1``)."""
+    d = A.shape[1]
+    nrm = np.linalg.norm(A, axis=1)
+    nz = nrm > 0
+    An, bn = A[nz] / nrm[nz, None], b[nz] / nrm[nz]
+    zb = b[~nz]
+    scale = max(_lp._scale(bn), 1.0) * tolerance.rtol()
+    bad = np.abs(zb) > scale if equality else zb < -scale
+    if bad.any():
+        An = np.vstack([An, np.zeros((1, d))])
+        bn = np.concatenate([bn, [1.0 if equality else -1.0]])
+    return An, bn
+
+
+def _satisfies(A: Array, b: Array, Aeq: Array, beq: Array, X: Array, rt: float) -> Any:
+    """Vectorised membership with normalised rows and relative scale."""
+    xn = np.linalg.norm(X, axis=1)  # (N,)
+    ok = np.ones(X.shape[0], dtype=bool)
+    for M, v, eq in ((A, b, False), (Aeq, beq, True)):
+        if M.shape[0] == 0:
+            continue
+        nrm = np.linalg.norm(M, axis=1)
+        nz = nrm > 0
+        d = np.where(nz, nrm, 1.0)
+        r = (X @ (M / d[:, None]).T) - (v / d)  # (N, m)
+        thr = rt * np.maximum(np.maximum(np.abs(v / d)[None, :], xn[:, None]), tolerance.TINY)
+        # zero rows: 0 <= b (or 0 = b) compared against |b| and 1
+        thr = np.where(nz[None, :], thr, rt)
+        good = np.abs(r) <= thr if eq else r <= thr
+        ok &= good.all(axis=1)
+    return ok

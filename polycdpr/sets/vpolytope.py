@@ -1,0 +1,282 @@
+"""V-polytopes ``conv(vertices) + cone(rays) + span(lines)`` (rows)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from polycdpr.errors import InvalidInputError
+from polycdpr.sets import _cdd, _lp, tolerance
+from polycdpr.sets._checks import as_matrix, as_points
+from polycdpr.sets.base import ConvexSet
+
+if TYPE_CHECKING:
+    from polycdpr.sets.hpolytope import HPolytope
+
+__all__ = ["VPolytope"]
+
+Array = NDArray[np.float64]
+
+
+def _frozen(a: Array) -> Array:
+    out = np.array(a, dtype=float, copy=True)
+    out.flags.writeable = False
+    return out
+
+
+class VPolytope(ConvexSet):
+    """The polyhedron ``conv(vertices) + cone(rays) + span(lines)``.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, d)
+        Points as rows; ``(0, d)`` is the empty set of R^d.
+    rays : array_like, shape (k, d), optional
+        Directions of the recession cone (zero rows are dropped).
+    lines : array_like, shape (l, d), optional
+        Directions of the lineality space (zero rows are dropped).
+
+    Notes
+    -----
+    ``vertices`` holds the points as given (call :meth:`minimal` to keep only
+    extreme points); for an unbounded set they are the point part of the
+    representation.  Arrays are stored as read-only copies; the
+    H-representation is cached.
+    """
+
+    def __init__(
+        self, vertices: ArrayLike, rays: ArrayLike | None = None, lines: ArrayLike | None = None
+    ) -> None:
+        V = as_matrix("vertices", vertices)
+        d = V.shape[1]
+        if d == 0:
+            raise InvalidInputError("vertices must have at least one column (ambient dimension)")
+        R = np.zeros((0, d)) if rays is None else as_matrix("rays", rays, cols=d)
+        L = np.zeros((0, d)) if lines is None else as_matrix("lines", lines, cols=d)
+        if V.shape[0] == 0 and (R.shape[0] or L.shape[0]):
+            raise InvalidInputError(
+                "rays/lines given without any vertex: cone(R) needs an apex "
+                "(pass e.g. the origin as a vertex); an empty set has no rays"
+            )
+        R = R[np.linalg.norm(R, axis=1) > 0]
+        L = L[np.linalg.norm(L, axis=1) > 0]
+        self._V, self._R, self._L = _frozen(V), _frozen(R), _frozen(L)
+        self._h: HPolytope | None = None
+        self._dim: int | None = None
+        self._minimal: VPolytope | None = None
+
+    @property
+    def vertices(self) -> Array:
+        """The points, shape (n, d) (read-only)."""
+        return self._V
+
+    @property
+    def rays(self) -> Array:
+        """The rays, shape (k, d) (read-only)."""
+        return self._R
+
+    @property
+    def lines(self) -> Array:
+        """The lines, shape (l, d) (read-only)."""
+        return self._L
+
+    @property
+    def ambient_dim(self) -> int:
+        return int(self._V.shape[1])
+
+    def is_empty(self) -> bool:
+        """True iff there is no vertex."""
+        return self._V.shape[0] == 0
+
+    def is_bounded(self) -> bool:
+        """True iff there is no ray and no line."""
+        return self._R.shape[0] == 0 and self._L.shape[0] == 0
+
+    def dim(self) -> int:
+        """Affine dimension: rank of ``[V[1:] - V[0]; R; L]``; -1 if empty.
+
+        Algorithm
+        ---------
+        SVD with a singular-value threshold ``rtol * s_max * max(shape)``, on
+        directions scaled to the set's own size so that units do not matter.
+        """
+        if self._dim is None:
+            if self.is_empty():
+                self._dim = -1
+            else:
+                Y = self._V[1:] - self._V[0]
+                s = float(np.linalg.norm(Y, axis=1).max(initial=0.0))
+                M = np.vstack([Y / s if s > 0 else Y, _unit(self._R), _unit(self._L)])
+                if M.shape[0] == 0:
+                    self._dim = 0
+                else:
+                    sv = np.linalg.svd(M, compute_uv=False)
+                    thr = tolerance.rtol() * sv[0] * max(M.shape)
+                    self._dim = int(np.sum(sv > thr)) if sv[0] > 0 else 0
+        return self._dim
+
+    def contains_points(self, X: ArrayLike, tol: float | None = None) -> Any:
+        """Membership of the rows of ``X``.
+
+        Algorithm
+        ---------
+        Through the cached H-representation when it exists (vectorised);
+        otherwise one LP per point for the infinity-norm distance to the set
+        (:func:`polycdpr.sets._lp.hull_distance`), accepted below
+        ``lp_rtol(tol) * max(||x||, size of the set)``.
+        """
+        P, single = as_points("X", X, self.ambient_dim)
+        if self.is_empty():
+            out = np.zeros(P.shape[0], dtype=bool)
+        elif self._h is not None:
+            out = self._h.contains_points(P, tol)
+        elif P.shape[0] == 0:
+            out = np.zeros(0, dtype=bool)
+        else:
+            dist = _lp.hull_distance(P, self._V, self._R, self._L)
+            size = float(np.abs(self._V).max())
+            thr = tolerance.lp_rtol(tol) * np.maximum(
+                np.maximum(np.abs(P).max(axis=1), size), tolerance.TINY
+            )
+            out = dist <= thr
+        return bool(out[0]) if single else out
+
+    def support(self, D: ArrayLike) -> Any:
+        """``max_{x} d·x`` per direction (row of D); ``+inf`` along rays/lines.
+
+        Algorithm
+        ---------
+        Closed form: ``max_i V_i·d``, and ``+inf`` where ``d·r > 0`` for a ray
+        or ``d·l != 0`` for a line (beyond ``rtol * ||d||``; rays and lines
+        have unit norm).
+
+        Raises
+        ------
+        InvalidInputError
+            On an empty set.
+        """
+        Dm, single = as_points("D", D, self.ambient_dim)
+        if self.is_empty():
+            raise InvalidInputError("support of an empty set is undefined")
+        vals = (Dm @ self._V.T).max(axis=1)
+        if not self.is_bounded():
+            thr = tolerance.rtol() * np.linalg.norm(Dm, axis=1)
+            unb = np.zeros(Dm.shape[0], dtype=bool)
+            if self._R.shape[0]:
+                unb |= (Dm @ _unit(self._R).T).max(axis=1) > thr
+            if self._L.shape[0]:
+                unb |= np.abs(Dm @ _unit(self._L).T).max(axis=1) > thr
+            vals = np.where(unb, np.inf, vals)
+        return float(vals[0]) if single else vals
+
+    def to_v(self) -> VPolytope:
+        """This set (already a V-representation)."""
+        return self
+
+    def to_h(self) -> HPolytope:
+        """The H-representation by cdd (equalities from ``lin_set``); cached.
+
+        Algorithm
+        ---------
+        :func:`polycdpr.sets._cdd.v_to_h`: cdd's double description after a
+        shift to the centroid and unit scaling, verified afterwards.  The empty
+        set gives ``0 <= -1``.
+        """
+        if self._h is None:
+            from polycdpr.sets.hpolytope import HPolytope, _empty_h
+
+            if self.is_empty():
+                h = _empty_h(self.ambient_dim)
+            else:
+                A, b, Aeq, beq = _cdd.v_to_h(self._V, self._R, self._L)
+                h = HPolytope(A, b, Aeq, beq)
+                h._empty = False
+                h._bounded = self.is_bounded()
+            h._v = self
+            self._h = h
+        return self._h
+
+    def linear_map(self, M: ArrayLike) -> VPolytope:
+        """The image ``{M x}`` for M (p, d): every row mapped (exact for any M)."""
+        Mm = self._check_map(M)
+        return VPolytope(self._V @ Mm.T, self._R @ Mm.T, self._L @ Mm.T)
+
+    def preimage(self, M: ArrayLike) -> HPolytope:
+        """``{x : M x in S}`` through the H-representation."""
+        return self.to_h().preimage(M)
+
+    def __and__(self, other: object) -> HPolytope:
+        """Intersection, through H-representations."""
+        if not isinstance(other, ConvexSet):
+            return NotImplemented
+        return self.to_h() & other
+
+    def chebyshev_center(self) -> tuple[Array, float]:
+        """Chebyshev centre and radius (relative to the affine hull), through H."""
+        return self.to_h().chebyshev_center()
+
+    def minimal(self, tol: float | None = None) -> VPolytope:
+        """The same set with only extreme points, extreme rays and a line basis.
+
+        Lines are replaced by an orthonormal basis of their span; points and
+        rays are projected onto its orthogonal complement; duplicates and
+        points or rays that are combinations of the others are dropped.
+
+        Algorithm
+        ---------
+        One infinity-norm distance LP per point (to the hull of the points kept
+        so far plus the cone) and per ray, tested one after the other so that of
+        duplicates one survives (Fukuda, "Polyhedral computation", 2020,
+        section 7.1, in V form).
+        """
+        if tol is None and self._minimal is not None:
+            return self._minimal
+        if self.is_empty():
+            return self
+        d = self.ambient_dim
+        V, R, L = self._V.copy(), _unit(self._R), _unit(self._L)
+        if L.shape[0]:
+            _, s, Vt = np.linalg.svd(L, full_matrices=False)
+            L = Vt[s > tolerance.rtol() * s[0] * max(L.shape)]
+            V = V - (V @ L.T) @ L
+            R = R - (R @ L.T) @ L
+            R = R[np.linalg.norm(R, axis=1) > tolerance.rtol()]
+            R = _unit(R)
+        rt = tolerance.lp_rtol(tol)
+        size = max(float(np.abs(V).max()), float(np.ptp(V, axis=0).max(initial=0.0)))
+        keep_r = np.ones(R.shape[0], dtype=bool)
+        for i in range(R.shape[0]):
+            keep_r[i] = False
+            others = R[keep_r]
+            # r in cone(others) + span(L)  <=>  r in conv({0}) + cone(others) + span(L)
+            dist = _lp.hull_distance(R[i : i + 1], np.zeros((1, d)), others, L)[0]
+            if dist > rt:
+                keep_r[i] = True
+        R = R[keep_r]
+        keep_v = np.ones(V.shape[0], dtype=bool)
+        for i in range(V.shape[0]):
+            keep_v[i] = False
+            if not keep_v.any():
+                keep_v[i] = True
+                break
+            dist = _lp.hull_distance(V[i : i + 1], V[keep_v], R, L)[0]
+            if dist > rt * max(size, tolerance.TINY):
+                keep_v[i] = True
+        out = VPolytope(V[keep_v], R, np.zeros((0, d)) if L.shape[0] == 0 else L)
+        out._h, out._dim, out._minimal = self._h, self._dim, out
+        if tol is None:
+            self._minimal = out
+        return out
+
+    def __repr__(self) -> str:
+        return (
+            f"<VPolytope in R^{self.ambient_dim}: {self._V.shape[0]} points, "
+            f"{self._R.shape[0]} rays, {self._L.shape[0]} lines>"
+        )
+
+
+def _unit(M: Array) -> Array:
+    nrm = np.linalg.norm(M, axis=1)
+    return M[nrm > 0] / nrm[nrm > 0, None]
