@@ -1,0 +1,616 @@
+"""The cable robot model: geometry, wrench matrix and Jacobian over batches of poses.
+
+Every quantity follows Section 2 of Lessanibahri, Gouttefarde, Caro and Cardou,
+"Twist feasibility analysis of cable-driven parallel robots", CableCon 2017 (the seed paper):
+eq. (1) the cable vectors, eq. (2) the unit vectors, eq. (4) the wrench matrix,
+eq. (5)-(6) the Jacobian ``J = -W^T``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from polycdpr.errors import InvalidInputError
+from polycdpr.robot.patterns import MotionPattern, get_pattern
+from polycdpr.robot.rotations import as_rotation_matrices, check_rotation_matrices
+from polycdpr.sets import tolerance
+from polycdpr.sets._checks import as_finite, as_matrix, as_vector
+
+__all__ = ["CHUNK", "CableRobot"]
+
+Array = NDArray[np.float64]
+
+#: poses processed per block in the batched kernels; chosen by measurement
+#: (benchmarks/bench_robot.py) so that a block's temporaries stay in cache
+CHUNK: int = 2048
+
+
+def _limits(name: str, value: Any, m: int, *, nonnegative: bool) -> Array | None:
+    if value is None:
+        return None
+    arr = as_finite(name, value)
+    if arr.shape != (m, 2):
+        raise InvalidInputError(
+            f"{name} must have shape (m, 2) = ({m}, 2) (one (lo, hi) row per cable), "
+            f"got shape {arr.shape}"
+        )
+    bad = np.flatnonzero(arr[:, 0] > arr[:, 1])
+    if bad.size:
+        i = int(bad[0])
+        raise InvalidInputError(
+            f"{name}: cable {i + 1} has lo > hi ({arr[i, 0]!r} > {arr[i, 1]!r})"
+        )
+    if nonnegative:
+        bad = np.flatnonzero(arr[:, 0] < 0.0)
+        if bad.size:
+            i = int(bad[0])
+            raise InvalidInputError(
+                f"{name}: cable {i + 1} has a negative lower tension {arr[i, 0]!r}; "
+                "cables can only pull (tensions are >= 0)"
+            )
+    arr.setflags(write=False)
+    return arr
+
+
+def _readonly(arr: Array) -> Array:
+    arr.setflags(write=False)
+    return arr
+
+
+class CableRobot:
+    """A cable-driven parallel robot with fixed exit points and massless, rigid cables.
+
+    Parameters
+    ----------
+    exit_points : array_like (m, dp)
+        Cable exit points ``a_i`` in the base frame (rows), in metres.
+    attachment_points : array_like (m, dp), optional
+        Platform attachment points ``b_i`` in the platform frame, in metres.
+        Zeros (a point mass) by default.
+    motion_pattern : {"2T", "1R2T", "3T", "3R3T"}, optional
+        See :mod:`polycdpr.robot.patterns`.  By default inferred from ``dp``
+        and the attachment points: ``"2T"``/``"3T"`` when every ``b_i`` is
+        zero, ``"1R2T"``/``"3R3T"`` otherwise.
+    velocity_limits : array_like (m, 2), optional
+        Per-cable ``(lo, hi)`` limits of the cable velocity ``l̇_i`` in m/s.
+        **Sign convention:** ``l̇_i > 0`` means the cable lengthens (unwinds
+        from its winch), ``l̇_i < 0`` that it shortens (winds in).
+    tension_limits : array_like (m, 2), optional
+        Per-cable ``(lo, hi)`` tension limits in N, with ``0 <= lo <= hi``.
+        **Sign convention:** a tension is positive when the cable pulls the
+        platform towards its exit point (force ``τ_i d_i``).
+    name, source, citation : str
+        Identification of the robot and where its numbers come from.
+    mass : float, optional
+        Platform mass in kg (needed by :meth:`gravity_wrench`).
+    com : array_like (dp,), optional
+        Centre of mass in the platform frame, in metres (the origin by default).
+    assumptions : sequence of str
+        Numbers that are not from the source (e.g. a chosen velocity limit).
+    workspace_bounds : array_like (dp, 2), optional
+        A ``(lo, hi)`` box of positions of interest, per coordinate, in metres.
+
+    Notes
+    -----
+    Poses: a position is an array (dp,) or a batch (N, dp) (rows).  The
+    orientation is ``None`` for ``2T``/``3T`` (passing one is an error); an
+    angle in rad (scalar or (N,)) about z for ``1R2T``; a rotation matrix
+    (3, 3), a batch (N, 3, 3) or a :class:`scipy.spatial.transform.Rotation`
+    for ``3R3T`` (``None`` means the identity).  A single orientation with N
+    positions means a constant orientation; otherwise N must agree (no silent
+    broadcast).  A single position gives unbatched results, a batch (N, dp)
+    gives results with N first.
+
+    The twist is ``t = [ṗ, ω]`` with the angular velocity ``ω`` in the base
+    frame (a scalar rate about z for ``1R2T``); ``l̇ = J t``.  The wrench is
+    ``[f, μ]`` with the moment about the platform origin, in the base frame;
+    static equilibrium is ``W τ + w_e = 0`` (eq. (3)), ``w_e`` e.g. from
+    :meth:`gravity_wrench`.
+    """
+
+    def __init__(
+        self,
+        exit_points: ArrayLike,
+        attachment_points: ArrayLike | None = None,
+        motion_pattern: str | MotionPattern | None = None,
+        velocity_limits: ArrayLike | None = None,
+        tension_limits: ArrayLike | None = None,
+        *,
+        name: str = "cable robot",
+        source: str = "",
+        citation: str = "",
+        mass: float | None = None,
+        com: ArrayLike | None = None,
+        assumptions: Sequence[str] = (),
+        workspace_bounds: ArrayLike | None = None,
+    ) -> None:
+        a = as_matrix("exit_points", exit_points)
+        m, dp = a.shape
+        if m < 1:
+            raise InvalidInputError("exit_points must hold at least one cable exit point")
+        if attachment_points is None:
+            b = np.zeros_like(a)
+        else:
+            b = as_matrix("attachment_points", attachment_points)
+            if b.shape[0] != m:
+                raise InvalidInputError(
+                    f"attachment_points must have one row per cable: exit_points has {m} "
+                    f"rows, attachment_points {b.shape[0]}"
+                )
+            if b.shape[1] != dp:
+                raise InvalidInputError(
+                    f"attachment_points must have {dp} columns like exit_points, "
+                    f"got shape {b.shape}"
+                )
+        if motion_pattern is None:
+            if dp not in (2, 3):
+                raise InvalidInputError(
+                    f"exit_points must have 2 (planar) or 3 (spatial) columns, got {dp}"
+                )
+            motion_pattern = ("2T", "3T")[dp - 2] if not b.any() else ("1R2T", "3R3T")[dp - 2]
+        pattern = get_pattern(motion_pattern)
+        if dp != pattern.dp:
+            raise InvalidInputError(
+                f"exit_points must have {pattern.dp} columns for motion pattern "
+                f"{pattern.name!r}, got shape {a.shape}"
+            )
+        self._pattern = pattern
+        self._scale = float(max(np.abs(a).max(), np.abs(b).max(), tolerance.TINY))
+        # coincident exit points: all pairwise distances, m is small
+        diff = a[:, None, :] - a[None, :, :]
+        dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+        dist[np.diag_indices(m)] = np.inf
+        flat = np.unravel_index(np.argmin(dist), dist.shape)
+        if dist[flat] <= tolerance.threshold(tolerance.rtol(), self._scale):
+            i, j = sorted((int(flat[0]), int(flat[1])))
+            raise InvalidInputError(
+                f"exit_points: cables {i + 1} and {j + 1} have coincident exit points {a[i]}"
+            )
+        self._a = _readonly(a)
+        self._b = _readonly(b)
+        self._aT = _readonly(np.ascontiguousarray(a.T))
+        self._bT = _readonly(np.ascontiguousarray(b.T))
+        self._velocity_limits = _limits("velocity_limits", velocity_limits, m, nonnegative=False)
+        self._tension_limits = _limits("tension_limits", tension_limits, m, nonnegative=True)
+        for label, text in (("name", name), ("source", source), ("citation", citation)):
+            if not isinstance(text, str):
+                raise InvalidInputError(f"{label} must be a string, got {type(text).__name__}")
+        self.name = name
+        self.source = source
+        self.citation = citation
+        if isinstance(assumptions, str) or not all(isinstance(s, str) for s in assumptions):
+            raise InvalidInputError("assumptions must be a sequence of strings")
+        self.assumptions: tuple[str, ...] = tuple(assumptions)
+        if mass is None:
+            self._mass: float | None = None
+        else:
+            mv = as_finite("mass", mass, ndim=0)
+            if mv <= 0.0:
+                raise InvalidInputError(f"mass must be positive, got {float(mv)!r}")
+            self._mass = float(mv)
+        self._com = None if com is None else _readonly(as_vector("com", com, dp))
+        if workspace_bounds is None:
+            self._workspace_bounds: Array | None = None
+        else:
+            wb = as_finite("workspace_bounds", workspace_bounds)
+            if wb.shape != (dp, 2):
+                raise InvalidInputError(
+                    f"workspace_bounds must have shape (dp, 2) = ({dp}, 2), got {wb.shape}"
+                )
+            if (wb[:, 0] > wb[:, 1]).any():
+                raise InvalidInputError("workspace_bounds: a coordinate has lo > hi")
+            self._workspace_bounds = _readonly(wb)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def pattern(self) -> MotionPattern:
+        """The :class:`~polycdpr.robot.patterns.MotionPattern`."""
+        return self._pattern
+
+    @property
+    def motion_pattern(self) -> str:
+        """The motion pattern's name: ``"2T"``, ``"1R2T"``, ``"3T"`` or ``"3R3T"``."""
+        return self._pattern.name
+
+    @property
+    def n(self) -> int:
+        """Degrees of freedom."""
+        return self._pattern.n
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return int(self._a.shape[0])
+
+    @property
+    def dp(self) -> int:
+        """Dimension of positions (2 planar, 3 spatial)."""
+        return self._pattern.dp
+
+    @property
+    def exit_points(self) -> Array:
+        """Exit points ``a_i``, (m, dp), base frame (read-only)."""
+        return self._a
+
+    @property
+    def attachment_points(self) -> Array:
+        """Attachment points ``b_i``, (m, dp), platform frame (read-only)."""
+        return self._b
+
+    @property
+    def velocity_limits(self) -> Array | None:
+        """(m, 2) cable velocity limits ``(lo, hi)`` in m/s, or None."""
+        return self._velocity_limits
+
+    @property
+    def tension_limits(self) -> Array | None:
+        """(m, 2) cable tension limits ``(lo, hi)`` in N, or None."""
+        return self._tension_limits
+
+    @property
+    def mass(self) -> float | None:
+        """Platform mass in kg, or None."""
+        return self._mass
+
+    @property
+    def com(self) -> Array | None:
+        """Centre of mass in the platform frame (dp,), or None (the origin)."""
+        return self._com
+
+    @property
+    def workspace_bounds(self) -> Array | None:
+        """(dp, 2) box of positions of interest, or None."""
+        return self._workspace_bounds
+
+    @property
+    def frame_bounds(self) -> Array:
+        """(dp, 2) bounding box ``(lo, hi)`` of the exit points, per coordinate."""
+        return np.stack([self._a.min(axis=0), self._a.max(axis=0)], axis=1)
+
+    # ------------------------------------------------------------------ poses
+    def _poses(
+        self, position: ArrayLike, orientation: Any, tol: float | None
+    ) -> tuple[Array, Array | None, bool]:
+        """Validated positions (N, dp), orientation data and whether single.
+
+        Orientation data: None (translation only, or identity); (N|1,) angles
+        for 1R2T; (N|1, 3, 3) rotation matrices for 3R3T.  Rotation matrices
+        are checked later, block by block, while they are in cache.
+        """
+        dp = self.dp
+        P = np.asarray(position, dtype=np.float64)
+        if P.ndim == 1:
+            if P.shape[0] != dp:
+                raise InvalidInputError(
+                    f"position must have length {dp} for motion pattern "
+                    f"{self.motion_pattern!r}, got shape {P.shape}"
+                )
+            P = P[None]
+            single = True
+        elif P.ndim == 2 and P.shape[1] == dp:
+            single = False
+        else:
+            raise InvalidInputError(
+                f"position must have shape ({dp},) or (N, {dp}) (positions are rows) for "
+                f"motion pattern {self.motion_pattern!r}, got shape {P.shape}"
+            )
+        if not np.isfinite(P).all():
+            bad = int(np.flatnonzero(~np.isfinite(P).all(axis=1))[0])
+            raise InvalidInputError(f"position must be finite: pose {bad} is not")
+        N = P.shape[0]
+        kind = self._pattern.orientation
+        rot: Array | None
+        if kind == "none":
+            if orientation is not None:
+                raise InvalidInputError(
+                    f"orientation must be None for motion pattern {self.motion_pattern!r} "
+                    "(the platform only translates)"
+                )
+            return P, None, single
+        if orientation is None:
+            return P, None, single
+        if kind == "angle":
+            rot = np.asarray(orientation, dtype=np.float64)
+            if rot.ndim > 1:
+                raise InvalidInputError(
+                    f"orientation must be an angle (scalar) or a batch of angles (N,) for "
+                    f"motion pattern '1R2T', got shape {rot.shape}"
+                )
+            if not np.isfinite(rot).all():
+                raise InvalidInputError("orientation must be finite")
+            rsingle = rot.ndim == 0
+            rot = rot.reshape(-1)
+        else:
+            rot, rsingle = as_rotation_matrices(orientation, "orientation", tol, check=False)
+        if not rsingle:
+            if single:
+                raise InvalidInputError(
+                    f"orientation is a batch of {rot.shape[0]} but position is a single "
+                    f"point: pass positions of shape (N, {dp})"
+                )
+            if rot.shape[0] != N:
+                raise InvalidInputError(
+                    f"position and orientation must have the same number of poses, got "
+                    f"{N} positions and {rot.shape[0]} orientations"
+                )
+        return P, rot, single
+
+    def _orientation_count(self, orientation: Any) -> int | None:
+        """The batch size of an orientation, None for a single one (or none)."""
+        kind = self._pattern.orientation
+        if orientation is None or kind == "none":
+            return None
+        if kind == "angle":
+            shape = np.shape(orientation)
+            return int(shape[0]) if len(shape) == 1 else None
+        mat, single = as_rotation_matrices(orientation, "orientation", check=False)
+        return None if single else int(mat.shape[0])
+
+    def _rb(self, rot: Array | None, rows: slice) -> Array:
+        """``R b_i`` component-major: (k, dp, m) or (1, dp, m) for a constant orientation."""
+        bT = self._bT
+        if rot is None:
+            return bT[None]
+        r = rot if rot.shape[0] == 1 else rot[rows]
+        if self._pattern.orientation == "angle":
+            c, s = np.cos(r), np.sin(r)
+            out = np.empty((r.shape[0], 2, bT.shape[1]))
+            np.multiply.outer(c, bT[0], out=out[:, 0])
+            out[:, 0] -= np.multiply.outer(s, bT[1])
+            np.multiply.outer(s, bT[0], out=out[:, 1])
+            out[:, 1] += np.multiply.outer(c, bT[1])
+            return out
+        # one GEMM for the whole block: (k*3, 3) @ (3, m)
+        k = r.shape[0]
+        return (np.ascontiguousarray(r).reshape(k * 3, 3) @ bT).reshape(k, 3, bT.shape[1])
+
+    def _block(
+        self, P: Array, rot: Array | None, rows: slice, tol: float | None
+    ) -> tuple[Array, Array]:
+        """Cable vectors component-major (k, dp, m) and ``R b`` for one block of poses."""
+        if rot is not None and rot.ndim == 3 and (rot.shape[0] > 1 or rows.start == 0):
+            block = rot if rot.shape[0] == 1 else rot[rows]
+            check_rotation_matrices(block, "orientation", tol, offset=rows.start or 0)
+        Rb = self._rb(rot, rows)
+        lv = np.subtract(self._aT[None], P[rows, :, None])
+        lv -= Rb
+        return lv, Rb
+
+    def _blocks(self, N: int) -> list[slice]:
+        return [slice(s, min(s + CHUNK, N)) for s in range(0, N, CHUNK)]
+
+    def _inv_lengths(self, lv: Array, tol: float | None, offset: int) -> Array:
+        """``1 / l_i`` (k, m), raising on a zero-length cable."""
+        sq = np.einsum("kdm,kdm->km", lv, lv)
+        thr = float(tolerance.threshold(tolerance.rtol(tol), self._scale))
+        if sq.min() <= thr * thr:
+            k, i = np.unravel_index(np.argmin(sq), sq.shape)
+            raise InvalidInputError(
+                f"position: cable {int(i) + 1} has zero length at pose {int(k) + offset} "
+                "(the attachment point is on the exit point; its direction is undefined)"
+            )
+        np.sqrt(sq, out=sq)
+        np.divide(1.0, sq, out=sq)
+        return sq
+
+    # ------------------------------------------------------------------ geometry
+    def cable_vectors(
+        self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
+    ) -> Array:
+        """Cable vectors ``l_i = a_i - p - R b_i`` (eq. (1)), from ``B_i`` to ``A_i``.
+
+        Returns (m, dp) for a single pose, (N, m, dp) for a batch (rows are cables).
+
+        Algorithm
+        ---------
+        Eq. (1) of the seed paper, vectorised over poses (one GEMM for ``R b``).
+        """
+        P, rot, single = self._poses(position, orientation, tol)
+        out = np.empty((P.shape[0], self.m, self.dp))
+        for rows in self._blocks(P.shape[0]):
+            lv, _ = self._block(P, rot, rows, tol)
+            out[rows] = lv.transpose(0, 2, 1)
+        return out[0] if single else out
+
+    def cable_lengths(
+        self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
+    ) -> Array:
+        """Cable lengths ``l_i = ||a_i - p - R b_i||``: (m,) or (N, m).
+
+        A zero length is returned as such (it is a valid length); the methods
+        that need a direction raise on it.
+        """
+        P, rot, single = self._poses(position, orientation, tol)
+        out = np.empty((P.shape[0], self.m))
+        for rows in self._blocks(P.shape[0]):
+            lv, _ = self._block(P, rot, rows, tol)
+            np.sqrt(np.einsum("kdm,kdm->km", lv, lv), out=out[rows])
+        return out[0] if single else out
+
+    def unit_vectors(
+        self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
+    ) -> Array:
+        """Unit vectors ``d_i = l_i / l_i`` (eq. (2)), pointing from the platform to
+        the exit point: (m, dp) or (N, m, dp).
+
+        Raises ``InvalidInputError`` naming the pose where a cable has zero length.
+        """
+        P, rot, single = self._poses(position, orientation, tol)
+        out = np.empty((P.shape[0], self.m, self.dp))
+        for rows in self._blocks(P.shape[0]):
+            lv, _ = self._block(P, rot, rows, tol)
+            lv *= self._inv_lengths(lv, tol, rows.start)[:, None, :]
+            out[rows] = lv.transpose(0, 2, 1)
+        return out[0] if single else out
+
+    def _wrench_block(self, lv: Array, Rb: Array, out: Array, tol: float | None, off: int) -> None:
+        """Write the wrench matrices of one block, (k, n, m), into ``out``."""
+        dp = self.dp
+        d = out[:, :dp]
+        np.multiply(lv, self._inv_lengths(lv, tol, off)[:, None, :], out=d)
+        kind = self._pattern.orientation
+        if kind == "angle":
+            # planar moment: z-component of (R b) x d
+            np.multiply(Rb[:, 0], d[:, 1], out=out[:, 2])
+            out[:, 2] -= Rb[:, 1] * d[:, 0]
+        elif kind == "rotation":
+            for c, (u, v) in enumerate(((1, 2), (2, 0), (0, 1))):
+                np.multiply(Rb[:, u], d[:, v], out=out[:, 3 + c])
+                out[:, 3 + c] -= Rb[:, v] * d[:, u]
+
+    def wrench_matrix(
+        self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
+    ) -> Array:
+        """The wrench matrix ``W`` (eq. (4)): (n, m) or (N, n, m).
+
+        Column i is ``[d_i; (R b_i) × d_i]`` (3R3T), ``[d_i; ((R b_i) × d_i)_z]``
+        (1R2T) or ``d_i`` (2T, 3T).  ``W τ`` is the wrench (force, moment about
+        the platform origin, base frame) the cables apply for tensions ``τ``.
+
+        Algorithm
+        ---------
+        Eq. (1), (2), (4) of the seed paper in closed form, vectorised over
+        blocks of :data:`CHUNK` poses so that the temporaries stay in cache.
+        """
+        P, rot, single = self._poses(position, orientation, tol)
+        out = np.empty((P.shape[0], self.n, self.m))
+        for rows in self._blocks(P.shape[0]):
+            lv, Rb = self._block(P, rot, rows, tol)
+            self._wrench_block(lv, Rb, out[rows], tol, rows.start)
+        return out[0] if single else out
+
+    def jacobian(
+        self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
+    ) -> Array:
+        """The Jacobian ``J = -W^T`` (eq. (5)-(6)): (m, n) or (N, m, n), with ``l̇ = J t``.
+
+        The twist ``t = [ṗ, ω]`` has the angular velocity in the base frame.
+
+        Algorithm
+        ---------
+        Kineto-static duality, eq. (6) of the seed paper: each block's wrench
+        matrices are computed in cache and written transposed and negated.
+        """
+        P, rot, single = self._poses(position, orientation, tol)
+        N = P.shape[0]
+        out = np.empty((N, self.m, self.n))
+        buf = np.empty((min(N, CHUNK), self.n, self.m))
+        for rows in self._blocks(N):
+            k = rows.stop - rows.start
+            lv, Rb = self._block(P, rot, rows, tol)
+            self._wrench_block(lv, Rb, buf[:k], tol, rows.start)
+            np.negative(buf[:k].transpose(0, 2, 1), out=out[rows])
+        return out[0] if single else out
+
+    def gravity_wrench(
+        self, position: ArrayLike | None = None, orientation: Any = None, *, g: float = 9.81
+    ) -> Array:
+        """The external wrench ``w_e`` of the platform weight, for ``W τ + w_e = 0`` (eq. (3)).
+
+        Gravity acts along ``-z`` for spatial robots and along ``-y`` for
+        planar ones, with magnitude ``g`` (m/s²).  The moment is about the
+        platform origin, ``(R c) × (mass g)``, with ``c`` the centre of mass
+        (only for 1R2T, its z-component, and 3R3T).
+
+        Parameters
+        ----------
+        position : array_like (dp,) or (N, dp), optional
+            Only its batch size matters (the weight does not depend on position);
+            a batch gives an (N, n) result.
+        orientation : optional
+            As in :meth:`wrench_matrix`; the identity by default.
+        g : float
+            Gravitational acceleration, m/s².
+
+        Returns
+        -------
+        ndarray (n,) or (N, n)
+        """
+        if self._mass is None:
+            raise InvalidInputError(
+                f"robot {self.name!r} has no mass: gravity_wrench needs CableRobot(mass=...)"
+            )
+        gv = float(as_finite("g", g, ndim=0))
+        dp = self.dp
+        if position is None:
+            count = self._orientation_count(orientation)
+            position = np.zeros(dp) if count is None else np.zeros((count, dp))
+        P, rot, single = self._poses(position, orientation, None)
+        N = P.shape[0]
+        out = np.zeros((N, self.n))
+        weight = self._mass * gv
+        out[:, dp - 1] = -weight
+        com = np.zeros(dp) if self._com is None else self._com
+        kind = self._pattern.orientation
+        if kind != "none" and com.any():
+            if rot is None:
+                rc = np.broadcast_to(com, (1, dp))
+            elif kind == "angle":
+                c, s = np.cos(rot), np.sin(rot)
+                rc = np.stack([c * com[0] - s * com[1], s * com[0] + c * com[1]], axis=1)
+            else:
+                check_rotation_matrices(rot, "orientation")
+                rc = np.einsum("kij,j->ki", rot, com)
+            if kind == "angle":
+                # (rc_x, rc_y, 0) x (0, -w, 0) = (0, 0, -rc_x w)
+                out[:, 2] = -rc[:, 0] * weight
+            else:
+                # (rc) x (0, 0, -w) = (-rc_y w, rc_x w, 0)
+                out[:, 3] = -rc[:, 1] * weight
+                out[:, 4] = rc[:, 0] * weight
+        return out[0] if single else out
+
+    # ------------------------------------------------------------------ files and text
+    def to_toml(self) -> str:
+        """This robot as a TOML robot file (see :mod:`polycdpr.robot.files`)."""
+        from polycdpr.robot.files import robot_to_toml
+
+        return robot_to_toml(self)
+
+    def describe(self) -> str:
+        """A multi-line, human-readable summary (used by ``str(robot)``)."""
+        lines = [
+            f"{self.name}: {self.motion_pattern} cable robot, n = {self.n} DOF, m = {self.m} cables"
+        ]
+        if self.source:
+            lines.append(f"  source:   {self.source}")
+        if self.citation:
+            lines.append(f"  citation: {self.citation}")
+        if self._mass is not None:
+            com = "" if self._com is None else f", centre of mass {self._com.tolist()} m"
+            lines.append(f"  mass:     {self._mass:g} kg{com}")
+        lo, hi = self.frame_bounds.T
+        box = " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(lo, hi, strict=True))
+        lines.append(f"  frame:    {box} m")
+        header = "  cable  exit point a_i (m)" + " " * 14 + "attachment b_i (m)"
+        if self._velocity_limits is not None:
+            header += "        l̇ (m/s)"
+        if self._tension_limits is not None:
+            header += "          τ (N)"
+        lines.append(header)
+        for i in range(self.m):
+            row = f"  {i + 1:5d}  {_fmt(self._a[i]):33s} {_fmt(self._b[i]):25s}"
+            if self._velocity_limits is not None:
+                row += f" [{self._velocity_limits[i, 0]:g}, {self._velocity_limits[i, 1]:g}]".ljust(
+                    16
+                )
+            if self._tension_limits is not None:
+                row += f" [{self._tension_limits[i, 0]:g}, {self._tension_limits[i, 1]:g}]"
+            lines.append(row.rstrip())
+        for note in self.assumptions:
+            lines.append(f"  assumption: {note}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.describe()
+
+    def __repr__(self) -> str:
+        return f"CableRobot(name={self.name!r}, motion_pattern={self.motion_pattern!r}, m={self.m})"
+
+
+def _fmt(v: Array) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
