@@ -643,7 +643,7 @@ def plot_scalar_field(
     lv: Any = levels if isinstance(levels, int) else as_vector("levels", levels)
     if filled:
         cf = axes.contourf(xs, ys, field, levels=lv, cmap="viridis")
-        axes.get_figure().colorbar(cf, ax=axes, label=label)  # type: ignore[union-attr]
+        axes.get_figure().colorbar(cf, ax=axes, label=label)
     cs = axes.contour(xs, ys, field, levels=lv, colors="k", linewidths=0.6)
     axes.clabel(cs, inline=True, fontsize=7, fmt="%.2f")
     _frame_outline(axes, exit_points)

@@ -1,0 +1,324 @@
+"""The small set and pose syntax of the ``polycdpr`` command line, as pure functions.
+
+Syntax (documented for users in ``docs/tutorial.md``):
+
+Sets (``--rts``, ``--limits``)
+    ``1.3``
+        a symmetric box ``[-1.3, 1.3]`` in every coordinate;
+    ``-1:1,-0.5:2``
+        a box, one ``lo:hi`` range per coordinate (comma separated);
+    ``1,1.2,1.3``
+        a symmetric range per coordinate (``a`` means ``-a:a``); ranges and
+        numbers can be mixed: ``1,-0.5:2``;
+    ``FILE.json``, ``FILE.toml``, ``FILE.npz``
+        a general polytope from a file with keys ``A``, ``b`` (and optionally
+        ``Aeq``, ``beq``): an H-polytope; or ``vertices``: a V-polytope; or
+        ``center``, ``generators`` (generators as columns): a zonotope; or
+        ``lo``, ``hi``: a box.  Any other key is an error.
+Poses (``--pose``)
+    comma-separated numbers: ``x,y`` (2T), ``x,y,theta`` (1R2T, rad),
+    ``x,y,z`` (3T), ``x,y,z,roll,pitch,yaw`` (3R3T, rad,
+    ``R = Rz(yaw) Ry(pitch) Rx(roll)``).
+Grids (``--grid``)
+    ``150x110`` (points per axis, over the robot's workspace bounds) or
+    ``0.1:3.4:150,0.1:2.4:110`` (``lo:hi:count`` per axis).
+
+Every function raises :class:`~polycdpr.errors.InvalidInputError` naming the
+option and what is wrong; none prints or exits.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from polycdpr.errors import InvalidInputError
+
+__all__ = [
+    "SET_FILE_SUFFIXES",
+    "load_set_file",
+    "parse_box_bounds",
+    "parse_grid",
+    "parse_number",
+    "parse_pose",
+    "parse_set",
+    "set_from_mapping",
+]
+
+Float = NDArray[np.float64]
+
+SET_FILE_SUFFIXES = (".json", ".toml", ".npz")
+
+_SET_KEYS = {
+    frozenset({"A", "b"}): "H",
+    frozenset({"A", "b", "Aeq", "beq"}): "H",
+    frozenset({"vertices"}): "V",
+    frozenset({"center", "generators"}): "Z",
+    frozenset({"lo", "hi"}): "B",
+}
+
+
+def parse_number(text: str, name: str) -> float:
+    """A finite float from ``text``; the error names ``name`` and quotes the text."""
+    try:
+        value = float(text.strip())
+    except (ValueError, AttributeError):
+        raise InvalidInputError(f"{name}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise InvalidInputError(f"{name}: {text!r} is not a finite number")
+    return value
+
+
+def _split(text: str, name: str) -> list[str]:
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"{name} must not be empty")
+    parts = [p.strip() for p in text.split(",")]
+    if any(not p for p in parts):
+        raise InvalidInputError(f"{name}: {text!r} has an empty item between commas")
+    return parts
+
+
+def parse_box_bounds(text: str, dim: int, name: str = "set") -> tuple[Float, Float]:
+    """``(lo, hi)`` of a box written ``lo:hi,...``, ``a,...`` (``-a:a``) or ``a``.
+
+    Parameters
+    ----------
+    text : str
+        One number (symmetric, every coordinate), or ``dim`` comma-separated
+        items, each ``lo:hi`` or a non-negative number ``a`` meaning ``-a:a``.
+    dim : int
+        The number of coordinates (DOF for an RTS, cables for limits).
+    name : str
+        The option name used in error messages.
+
+    Returns
+    -------
+    lo, hi : (dim,) float arrays with ``lo <= hi``.
+    """
+    if dim < 1:
+        raise InvalidInputError(f"{name}: dimension must be positive, got {dim}")
+    parts = _split(text, name)
+    if len(parts) == 1 and ":" not in parts[0]:
+        parts = parts * dim
+    elif len(parts) != dim:
+        raise InvalidInputError(
+            f"{name}: {text!r} has {len(parts)} item(s), expected {dim} (one per "
+            f"coordinate) or a single number"
+        )
+    lo = np.empty(dim)
+    hi = np.empty(dim)
+    for k, part in enumerate(parts):
+        if ":" in part:
+            pieces = part.split(":")
+            if len(pieces) != 2:
+                raise InvalidInputError(f"{name}: range {part!r} must be lo:hi")
+            lo[k] = parse_number(pieces[0], name)
+            hi[k] = parse_number(pieces[1], name)
+            if lo[k] > hi[k]:
+                raise InvalidInputError(f"{name}: range {part!r} has lo > hi")
+        else:
+            a = parse_number(part, name)
+            if a < 0:
+                raise InvalidInputError(
+                    f"{name}: a symmetric limit must be >= 0, got {part!r} (write lo:hi "
+                    "for an asymmetric range)"
+                )
+            lo[k], hi[k] = -a, a
+    return lo, hi
+
+
+def set_from_mapping(data: dict[str, Any], name: str = "set") -> Any:
+    """A polytope from a mapping of arrays (the content of a set file).
+
+    ``{"A", "b"[, "Aeq", "beq"]}`` -> HPolytope, ``{"vertices"}`` -> VPolytope,
+    ``{"center", "generators"}`` -> Zonotope, ``{"lo", "hi"}`` -> Box.
+    """
+    keys = frozenset(data)
+    kind = _SET_KEYS.get(keys)
+    if kind is None:
+        raise InvalidInputError(
+            f"{name}: keys {sorted(keys)} do not describe a set; use A,b[,Aeq,beq] or "
+            "vertices or center,generators or lo,hi"
+        )
+    from polycdpr.sets import Box, HPolytope, VPolytope, Zonotope
+
+    def arr(key: str) -> Float:
+        try:
+            return np.array(data[key], dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{name}: {key} is not a numeric array") from None
+
+    if kind == "H":
+        if "Aeq" in data:
+            return HPolytope(arr("A"), arr("b"), arr("Aeq"), arr("beq"))
+        return HPolytope(arr("A"), arr("b"))
+    if kind == "V":
+        return VPolytope(arr("vertices"))
+    if kind == "Z":
+        return Zonotope(arr("center"), arr("generators"))
+    return Box(arr("lo"), arr("hi"))
+
+
+def load_set_file(path: str | Path, name: str = "set") -> Any:
+    """Read a polytope from a ``.json``, ``.toml`` or ``.npz`` file (see module doc)."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in SET_FILE_SUFFIXES:
+        raise InvalidInputError(
+            f"{name}: file {str(p)!r} must end in one of {', '.join(SET_FILE_SUFFIXES)}"
+        )
+    if not p.is_file():
+        raise InvalidInputError(f"{name}: no such file {str(p)!r}")
+    try:
+        if suffix == ".json":
+            data = json.loads(p.read_text(encoding="utf-8"))
+        elif suffix == ".toml":
+            if sys.version_info >= (3, 11):
+                import tomllib
+            else:  # pragma: no cover - Python 3.10
+                import tomli as tomllib
+            data = tomllib.loads(p.read_text(encoding="utf-8"))
+        else:
+            with np.load(p, allow_pickle=False) as npz:
+                data = {k: npz[k] for k in npz.files}
+    except (ValueError, OSError) as exc:
+        # json.JSONDecodeError and tomllib.TOMLDecodeError are ValueErrors
+        raise InvalidInputError(f"{name}: cannot read {str(p)!r}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"{name}: {str(p)!r} must hold a mapping of arrays")
+    return set_from_mapping(data, f"{name} ({p.name})")
+
+
+def parse_set(text: str, dim: int, name: str = "set") -> Any:
+    """A set from the command-line syntax: a box expression or a set file.
+
+    Returns a :class:`~polycdpr.sets.Box` for a box expression; the file's set
+    otherwise.  The set's ambient dimension must be ``dim``.
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"{name} must not be empty")
+    stripped = text.strip()
+    if stripped.lower().endswith(SET_FILE_SUFFIXES):
+        out = load_set_file(stripped, name)
+    else:
+        from polycdpr.sets import Box
+
+        lo, hi = parse_box_bounds(stripped, dim, name)
+        return Box(lo, hi)
+    if out.ambient_dim != dim:
+        raise InvalidInputError(
+            f"{name}: the set in {stripped!r} is {out.ambient_dim}-D, expected {dim}-D"
+        )
+    return out
+
+
+def parse_pose(text: str, dp: int, orientation: str, name: str = "--pose") -> tuple[Float, Any]:
+    """``(position, orientation)`` from ``x,y[,z][,angles]``.
+
+    Parameters
+    ----------
+    text : str
+        Comma-separated numbers (see module doc).
+    dp : int
+        2 (planar) or 3 (spatial).
+    orientation : {"none", "angle", "rotation"}
+        What an orientation is for the robot's motion pattern.
+
+    Returns
+    -------
+    position : (dp,) array
+    orientation : None, a float angle (rad) or a (3, 3) rotation matrix
+        (``R = Rz(yaw) Ry(pitch) Rx(roll)``).
+    """
+    extra = {"none": 0, "angle": 1, "rotation": 3}
+    if orientation not in extra or dp not in (2, 3):
+        raise InvalidInputError(
+            f"{name}: unsupported motion pattern (dp={dp}, orientation={orientation!r})"
+        )
+    parts = _split(text, name)
+    want = dp + extra[orientation]
+    if len(parts) != want:
+        coords = "x,y" if dp == 2 else "x,y,z"
+        tail = {"none": "", "angle": ",theta", "rotation": ",roll,pitch,yaw"}[orientation]
+        raise InvalidInputError(
+            f"{name}: {text!r} has {len(parts)} number(s), expected {want} ({coords}{tail})"
+        )
+    values = np.array([parse_number(p, name) for p in parts])
+    position = values[:dp]
+    if orientation == "none":
+        return position, None
+    if orientation == "angle":
+        return position, float(values[dp])
+    from polycdpr.robot.rotations import rotation_from_rpy
+
+    roll, pitch, yaw = values[dp:]
+    return position, rotation_from_rpy(roll, pitch, yaw)
+
+
+def parse_grid(
+    text: str, dp: int, bounds: Float | None = None, name: str = "--grid"
+) -> list[Float]:
+    """The coordinates of each grid axis: ``NXxNY[xNZ]`` over ``bounds`` or ``lo:hi:n,...``.
+
+    Parameters
+    ----------
+    text : str
+    dp : int
+        Number of position coordinates.
+    bounds : (dp, 2) array, optional
+        ``(lo, hi)`` per coordinate, used by the ``NXxNY`` form (e.g. the
+        robot's workspace bounds); that form is an error without them.
+
+    Returns
+    -------
+    list of dp 1-D arrays (each with at least 2 points, increasing).
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"{name} must not be empty")
+    stripped = text.strip().lower()
+    axes: list[Float] = []
+    if ":" not in stripped:
+        counts = stripped.split("x")
+        if len(counts) != dp:
+            raise InvalidInputError(
+                f"{name}: {text!r} must give {dp} counts like "
+                f"{'x'.join(['50'] * dp)} or lo:hi:n per axis"
+            )
+        if bounds is None:
+            raise InvalidInputError(
+                f"{name}: the robot has no workspace bounds; give lo:hi:n per axis"
+            )
+        bnd = np.asarray(bounds, dtype=float)
+        if bnd.shape != (dp, 2):
+            raise InvalidInputError(f"{name}: bounds must have shape ({dp}, 2), got {bnd.shape}")
+        for k, c in enumerate(counts):
+            axes.append(np.linspace(bnd[k, 0], bnd[k, 1], _count(c, name)))
+        return axes
+    parts = _split(stripped, name)
+    if len(parts) != dp:
+        raise InvalidInputError(f"{name}: {text!r} has {len(parts)} axes, expected {dp}")
+    for part in parts:
+        pieces = part.split(":")
+        if len(pieces) != 3:
+            raise InvalidInputError(f"{name}: axis {part!r} must be lo:hi:count")
+        lo, hi = parse_number(pieces[0], name), parse_number(pieces[1], name)
+        if not lo < hi:
+            raise InvalidInputError(f"{name}: axis {part!r} must have lo < hi")
+        axes.append(np.linspace(lo, hi, _count(pieces[2], name)))
+    return axes
+
+
+def _count(text: str, name: str) -> int:
+    try:
+        n = int(text.strip())
+    except ValueError:
+        raise InvalidInputError(f"{name}: {text!r} is not a whole number of points") from None
+    if n < 2:
+        raise InvalidInputError(f"{name}: each axis needs at least 2 points, got {n}")
+    return n

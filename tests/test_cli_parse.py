@@ -1,0 +1,204 @@
+"""The command-line set/pose/grid syntax (polycdpr.cli_parse)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from polycdpr.cli_parse import (
+    load_set_file,
+    parse_box_bounds,
+    parse_grid,
+    parse_number,
+    parse_pose,
+    parse_set,
+)
+from polycdpr.errors import InvalidInputError
+
+# --------------------------------------------------------------------------- boxes
+
+
+def test_symmetric_number_is_every_coordinate() -> None:
+    lo, hi = parse_box_bounds("1.3", 3)
+    np.testing.assert_array_equal(lo, [-1.3] * 3)
+    np.testing.assert_array_equal(hi, [1.3] * 3)
+
+
+def test_ranges_and_mixed_items() -> None:
+    lo, hi = parse_box_bounds("-1:1, -0.5:2", 2)
+    np.testing.assert_array_equal(lo, [-1, -0.5])
+    np.testing.assert_array_equal(hi, [1, 2])
+    lo, hi = parse_box_bounds("1,1.2,-3:-2", 3)
+    np.testing.assert_array_equal(lo, [-1, -1.2, -3])
+    np.testing.assert_array_equal(hi, [1, 1.2, -2])
+
+
+def test_a_single_range_is_not_broadcast() -> None:
+    with pytest.raises(InvalidInputError, match="expected 2"):
+        parse_box_bounds("-1:1", 2)
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("", "empty"),
+        ("1,,2", "empty item"),
+        ("a", "not a number"),
+        ("nan", "finite"),
+        ("inf", "finite"),
+        ("1:0,0:1", "lo > hi"),
+        ("1:2:3,0:1", "lo:hi"),
+        ("-1", ">= 0"),
+        ("1,2,3", "expected 2"),
+    ],
+)
+def test_malformed_boxes(text: str, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match) as info:
+        parse_box_bounds(text, 2, name="--rts")
+    assert "--rts" in str(info.value)
+
+
+finite = st.floats(-1e6, 1e6, allow_nan=False)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(finite, finite), min_size=1, max_size=6))
+def test_box_text_round_trip(pairs: list[tuple[float, float]]) -> None:
+    lo = np.array([min(p) for p in pairs])
+    hi = np.array([max(p) for p in pairs])
+    text = ",".join(f"{float(a)!r}:{float(b)!r}" for a, b in zip(lo, hi, strict=True))
+    plo, phi = parse_box_bounds(text, len(pairs))
+    np.testing.assert_array_equal(plo, lo)
+    np.testing.assert_array_equal(phi, hi)
+
+
+def test_parse_number() -> None:
+    assert parse_number(" 2.5 ", "x") == 2.5
+    with pytest.raises(InvalidInputError, match="x: '2,5' is not a number"):
+        parse_number("2,5", "x")
+
+
+# --------------------------------------------------------------------------- sets
+
+
+def test_parse_set_box() -> None:
+    from polycdpr.sets import Box
+
+    s = parse_set("-1:1,-2:2", 2, "--rts")
+    assert isinstance(s, Box)
+    np.testing.assert_array_equal(s.lo, [-1, -2])
+    np.testing.assert_array_equal(s.hi, [1, 2])
+
+
+def test_set_files_every_format(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from polycdpr.sets import HPolytope, VPolytope, Zonotope
+
+    hexagon = np.array(
+        [[np.cos(t), np.sin(t)] for t in np.linspace(0, 2 * np.pi, 6, endpoint=False)]
+    )
+    (tmp_path / "v.json").write_text(json.dumps({"vertices": hexagon.tolist()}))
+    A = np.vstack([np.eye(2), -np.eye(2)])
+    (tmp_path / "h.toml").write_text("A = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]\n"
+                                     "b = [1.0, 2.0, 1.0, 2.0]\n")
+    np.savez(tmp_path / "z.npz", center=np.zeros(2), generators=np.array([[1.0, 1.0], [0, 1.0]]))
+    v = parse_set(str(tmp_path / "v.json"), 2)
+    h = parse_set(str(tmp_path / "h.toml"), 2)
+    z = parse_set(str(tmp_path / "z.npz"), 2)
+    assert isinstance(v, VPolytope) and isinstance(h, HPolytope) and isinstance(z, Zonotope)
+    np.testing.assert_allclose(h.A, A)
+    # support values against the closed forms of the data written
+    d = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    np.testing.assert_allclose(v.support(d), (hexagon @ d.T).max(axis=0), rtol=1e-9)
+    np.testing.assert_allclose(h.support(d), [1.0, 2.0, 3.0], rtol=1e-6)
+    np.testing.assert_allclose(z.support(d), [2.0, 1.0, 3.0], rtol=1e-9)
+
+
+def test_set_file_errors(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    (tmp_path / "bad.json").write_text("{not json")
+    (tmp_path / "keys.json").write_text(json.dumps({"A": [[1.0]], "c": [1.0]}))
+    (tmp_path / "list.json").write_text("[1, 2]")
+    (tmp_path / "box3.json").write_text(json.dumps({"lo": [0, 0, 0], "hi": [1, 1, 1]}))
+    with pytest.raises(InvalidInputError, match="cannot read"):
+        load_set_file(tmp_path / "bad.json")
+    with pytest.raises(InvalidInputError, match="do not describe a set"):
+        load_set_file(tmp_path / "keys.json")
+    with pytest.raises(InvalidInputError, match="mapping"):
+        load_set_file(tmp_path / "list.json")
+    with pytest.raises(InvalidInputError, match="no such file"):
+        parse_set(str(tmp_path / "missing.json"), 2)
+    with pytest.raises(InvalidInputError, match="must end in"):
+        load_set_file(tmp_path / "x.yaml")
+    with pytest.raises(InvalidInputError, match="3-D, expected 2-D"):
+        parse_set(str(tmp_path / "box3.json"), 2, "--limits")
+
+
+# --------------------------------------------------------------------------- poses
+
+
+def test_pose_planar_and_angle() -> None:
+    p, o = parse_pose("1.75, 1.0", 2, "none")
+    np.testing.assert_array_equal(p, [1.75, 1.0])
+    assert o is None
+    p, o = parse_pose("1,2,0.5", 2, "angle")
+    np.testing.assert_array_equal(p, [1, 2])
+    assert o == 0.5
+
+
+def test_pose_rpy_matches_scipy() -> None:
+    p, R = parse_pose("0,0,1,0.1,-0.2,0.3", 3, "rotation")
+    np.testing.assert_array_equal(p, [0, 0, 1])
+    np.testing.assert_allclose(R, Rotation.from_euler("xyz", [0.1, -0.2, 0.3]).as_matrix(),
+                               atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("text", "dp", "kind", "match"),
+    [
+        ("1", 2, "none", "expected 2 \\(x,y\\)"),
+        ("1,2,3", 2, "none", "expected 2"),
+        ("1,2", 2, "angle", "x,y,theta"),
+        ("1,2,3", 3, "rotation", "roll,pitch,yaw"),
+        ("1,b", 2, "none", "not a number"),
+        ("", 2, "none", "empty"),
+    ],
+)
+def test_bad_poses(text: str, dp: int, kind: str, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match):
+        parse_pose(text, dp, kind)
+
+
+# --------------------------------------------------------------------------- grids
+
+
+def test_grid_counts_over_bounds() -> None:
+    axes = parse_grid("5x3", 2, np.array([[0.0, 1.0], [0.0, 2.0]]))
+    np.testing.assert_allclose(axes[0], np.linspace(0, 1, 5))
+    np.testing.assert_allclose(axes[1], [0, 1, 2])
+
+
+def test_grid_ranges() -> None:
+    axes = parse_grid("0.1:3.4:4, 0.1:2.4:3", 2)
+    np.testing.assert_allclose(axes[0], np.linspace(0.1, 3.4, 4))
+    np.testing.assert_allclose(axes[1], np.linspace(0.1, 2.4, 3))
+
+
+@pytest.mark.parametrize(
+    ("text", "bounds", "match"),
+    [
+        ("5x3", None, "no workspace bounds"),
+        ("5x3x2", np.zeros((2, 2)), "2 counts"),
+        ("5xa", np.array([[0, 1.0], [0, 1.0]]), "whole number"),
+        ("5x1", np.array([[0, 1.0], [0, 1.0]]), "at least 2"),
+        ("0:1:5", None, "expected 2"),
+        ("0:1,0:1", None, "lo:hi:count"),
+        ("1:0:5,0:1:5", None, "lo < hi"),
+    ],
+)
+def test_bad_grids(text: str, bounds: np.ndarray | None, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match):
+        parse_grid(text, 2, bounds)
