@@ -1,0 +1,487 @@
+"""Workspaces: pose grids, feasibility over many poses, connected feasible regions.
+
+A *workspace* here is a finite set of poses (usually a :class:`PoseGrid`) on which a
+feasibility test is evaluated pose by pose, in vectorised chunks.  The result,
+:class:`WorkspaceResult`, is generic: a verdict and a signed margin per pose, named
+per-constraint metric arrays (for twists: the maximum required cable velocity of
+each cable), the feasible fraction, and the connected components of the feasible
+region on the grid graph (a workspace that falls apart into disjoint pieces is a
+design fact a user must see).
+
+References
+----------
+S. Lessanibahri, M. Gouttefarde, S. Caro, P. Cardou, "Twist Feasibility Analysis
+of Cable-Driven Parallel Robots", CableCon 2017 (twist feasible workspace, Fig. 6).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from polycdpr import twist as _twist
+from polycdpr.errors import InvalidInputError
+from polycdpr.sets import tolerance
+from polycdpr.sets._checks import as_finite
+from polycdpr.sets.base import ConvexSet
+
+__all__ = [
+    "PoseGrid",
+    "WorkspaceResult",
+    "grid",
+    "grid_edges",
+    "twist_feasible_workspace",
+]
+
+Array = NDArray[np.float64]
+Progress = Callable[[int, int], Any]
+
+#: default number of poses evaluated at once (bounds the memory of a sweep)
+CHUNK_SIZE = 65536
+
+
+# --------------------------------------------------------------------------------------
+# Pose grids
+# --------------------------------------------------------------------------------------
+
+
+def grid_edges(shape: Sequence[int]) -> NDArray[np.int64]:
+    """The edges ``(E, 2)`` of the grid graph of ``shape`` (C order of the flat indices).
+
+    Two grid points are neighbours when their multi-indices differ by one along
+    exactly one axis (4-neighbourhood in 2-D, 6 in 3-D).
+
+    Algorithm
+    ---------
+    Index arithmetic on ``arange(N).reshape(shape)``: along each axis, the pairs
+    ``(idx[..., :-1, ...], idx[..., 1:, ...])``.  No loop over points.
+    """
+    shp = tuple(int(s) for s in shape)
+    if any(s < 1 for s in shp):
+        raise InvalidInputError(f"shape must have positive sizes, got {shp}")
+    idx = np.arange(int(np.prod(shp)), dtype=np.int64).reshape(shp)
+    parts = []
+    for ax in range(len(shp)):
+        a = np.take(idx, np.arange(shp[ax] - 1), axis=ax).reshape(-1)
+        b = np.take(idx, np.arange(1, shp[ax]), axis=ax).reshape(-1)
+        parts.append(np.stack([a, b], axis=1))
+    if not parts:
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.concatenate(parts, axis=0)
+
+
+@dataclass(frozen=True)
+class PoseGrid:
+    """A regular grid of poses.
+
+    Attributes
+    ----------
+    positions : (N, dp) array
+        Positions (rows), in C order of the grid (the first axis varies slowest).
+    orientation : None, one orientation, or an (N, ...) array
+        What :meth:`CableRobot.jacobian` takes: ``None`` (identity / none), one
+        orientation for every pose, or one per pose (when the grid has an
+        orientation axis).
+    shape : tuple of int
+        The grid shape; ``values.reshape(shape)`` (or :meth:`reshape`) maps a
+        per-pose array onto the grid.  With an orientation axis it is the last one.
+    axes : tuple of arrays
+        The coordinates along each position axis.
+    orientations : array or None
+        The orientations along the orientation axis (K, ...), if there is one.
+    """
+
+    positions: Array
+    orientation: Any
+    shape: tuple[int, ...]
+    axes: tuple[Array, ...]
+    orientations: Any = None
+
+    def __len__(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def dp(self) -> int:
+        """Dimension of the positions."""
+        return int(self.positions.shape[1])
+
+    def reshape(self, values: ArrayLike) -> NDArray[Any]:
+        """A per-pose array (N, ...) reshaped to the grid, ``shape + (...)``."""
+        v = np.asarray(values)
+        if v.ndim == 0 or v.shape[0] != len(self):
+            raise InvalidInputError(
+                f"values must have {len(self)} rows (one per pose), got shape {v.shape}"
+            )
+        return v.reshape(self.shape + v.shape[1:])
+
+    def edges(self) -> NDArray[np.int64]:
+        """Neighbouring pose pairs (E, 2), see :func:`grid_edges`."""
+        return grid_edges(self.shape)
+
+
+def _axis(name: str, lo: float, hi: float, count: int | None, step: float | None) -> Array:
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise InvalidInputError(f"{name}: bounds must be finite, got ({lo}, {hi})")
+    if hi < lo:
+        raise InvalidInputError(f"{name}: lower bound {lo} exceeds upper bound {hi}")
+    if step is not None:
+        if not (np.isfinite(step) and step > 0):
+            raise InvalidInputError(f"{name}: step must be positive, got {step}")
+        # the small allowance keeps hi itself when (hi - lo) is a multiple of step
+        k = int(np.floor((hi - lo) / step * (1 + 1e-12) + 1e-9))
+        return np.asarray(lo + step * np.arange(k + 1), dtype=np.float64)
+    if count is None:
+        raise InvalidInputError(f"{name}: give a count or a step")
+    if int(count) != count or count < 1:
+        raise InvalidInputError(f"{name}: count must be a positive integer, got {count}")
+    if count > 1 and hi == lo:
+        raise InvalidInputError(f"{name}: {count} points on an empty interval [{lo}, {hi}]")
+    return np.linspace(lo, hi, int(count))
+
+
+def grid(
+    bounds: ArrayLike,
+    count: int | Sequence[int] | None = None,
+    *,
+    step: float | Sequence[float] | None = None,
+    orientation: Any = None,
+    orientations: Any = None,
+) -> PoseGrid:
+    """A regular grid of positions over a box, optionally times a set of orientations.
+
+    Parameters
+    ----------
+    bounds : array_like (dp, 2) or (dp, 3)
+        Per axis ``(lo, hi)``, or ``(lo, hi, count)`` (then ``count`` is not given),
+        e.g. ``robot.workspace_bounds``.
+    count : int or sequence of int, optional
+        Points per axis (``lo`` and ``hi`` included).
+    step : float or sequence of float, optional
+        Spacing per axis instead of a count (from ``lo``, up to ``hi``).
+    orientation : optional
+        One orientation for every pose (an angle for 1R2T, a rotation (3, 3) for 3R3T).
+    orientations : sequence, optional
+        K orientations forming an extra, last grid axis (angles (K,) or rotations
+        (K, 3, 3)); consecutive orientations count as neighbours in :meth:`PoseGrid.edges`.
+
+    Returns
+    -------
+    PoseGrid
+
+    Algorithm
+    ---------
+    ``numpy.meshgrid(..., indexing="ij")``: C order, the first axis slowest.
+    """
+    B = as_finite("bounds", bounds)
+    if B.ndim == 1 and B.shape[0] in (2, 3):
+        B = B[None]
+    if B.ndim != 2 or B.shape[1] not in (2, 3) or B.shape[0] < 1:
+        raise InvalidInputError(
+            f"bounds must have shape (dp, 2) of (lo, hi) or (dp, 3) of (lo, hi, count), "
+            f"got {B.shape}"
+        )
+    dp = B.shape[0]
+    if B.shape[1] == 3:
+        if count is not None or step is not None:
+            raise InvalidInputError("bounds give (lo, hi, count): do not pass count or step too")
+        counts: list[int | None] = [int(c) if c == int(c) else -1 for c in B[:, 2]]
+        steps: list[float | None] = [None] * dp
+    elif step is not None:
+        if count is not None:
+            raise InvalidInputError("give count or step, not both")
+        st = np.broadcast_to(as_finite("step", step), (dp,)) if np.ndim(step) == 0 else \
+            as_finite("step", step)
+        if st.shape != (dp,):
+            raise InvalidInputError(f"step must be a number or have length {dp}, got {st.shape}")
+        counts, steps = [None] * dp, [float(s) for s in st]
+    else:
+        if count is None:
+            raise InvalidInputError("give count (points per axis) or step")
+        cn = np.atleast_1d(np.asarray(count))
+        if cn.ndim != 1 or cn.shape[0] not in (1, dp):
+            raise InvalidInputError(f"count must be an int or have length {dp}, got {count!r}")
+        cn = np.broadcast_to(cn, (dp,))
+        counts, steps = [c.item() for c in cn], [None] * dp
+    axes = tuple(
+        _axis(f"bounds[{i}]", float(B[i, 0]), float(B[i, 1]), counts[i], steps[i])
+        for i in range(dp)
+    )
+    mesh = np.meshgrid(*axes, indexing="ij")
+    pos = np.stack([g.reshape(-1) for g in mesh], axis=1)
+    shape = tuple(a.shape[0] for a in axes)
+    if orientations is None:
+        return PoseGrid(pos, orientation, shape, axes)
+    if orientation is not None:
+        raise InvalidInputError(
+            "give orientation (one for all) or orientations (an axis), not both"
+        )
+    Os = as_finite("orientations", orientations)
+    if Os.ndim not in (1, 3) or Os.shape[0] < 1 or (Os.ndim == 3 and Os.shape[1:] != (3, 3)):
+        raise InvalidInputError(
+            f"orientations must be angles (K,) or rotation matrices (K, 3, 3), got {Os.shape}"
+        )
+    K = Os.shape[0]
+    P = np.repeat(pos, K, axis=0)
+    ori = np.tile(Os, (pos.shape[0],) + (1,) * (Os.ndim - 1))
+    return PoseGrid(P, ori, (*shape, K), axes, Os)
+
+
+@dataclass(frozen=True)
+class _Poses:
+    positions: Array
+    orientation: Any
+    batched_orientation: bool
+    grid: PoseGrid | None
+
+
+def _poses(robot: Any, poses: Any) -> _Poses:
+    if isinstance(poses, PoseGrid):
+        P, ori, g = poses.positions, poses.orientation, poses
+    elif isinstance(poses, tuple) and len(poses) == 2:
+        P, ori, g = poses[0], poses[1], None
+    else:
+        P, ori, g = poses, None, None
+    P = as_finite("poses", P)
+    dp = int(robot.dp)
+    if P.ndim != 2 or P.shape[1] != dp or P.shape[0] < 1:
+        raise InvalidInputError(
+            f"poses must be a PoseGrid, positions (N, {dp}) or a tuple (positions, "
+            f"orientation); got positions of shape {P.shape}"
+        )
+    N = P.shape[0]
+    batched = False
+    if ori is not None:
+        arr = np.asarray(ori) if not hasattr(ori, "as_matrix") else ori.as_matrix()
+        batched = arr.ndim in (1, 3)
+        if batched and arr.shape[0] != N:
+            raise InvalidInputError(
+                f"poses: {N} positions but {arr.shape[0]} orientations (no silent broadcast)"
+            )
+        ori = arr
+    return _Poses(P, ori, batched, g)
+
+
+# --------------------------------------------------------------------------------------
+# The result type (shared by twist and wrench workspaces)
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class WorkspaceResult:
+    """A feasibility test evaluated over a set of poses.
+
+    Attributes
+    ----------
+    feasible : (N,) bool array
+    margin : (N,) float array
+        Signed slack of the tightest constraint at each pose, in ``units``.
+    metrics : dict of str to array
+        Named per-pose, per-constraint metrics (N, C): for twists ``"mrcv"``, the
+        maximum required cable velocity of each cable (m/s).
+    violations : (N, C) bool array or None
+        Which constraints break at each pose.
+    kind : str
+        ``"twist"`` (or ``"wrench"``, ...).
+    method : str
+        The backend used.
+    units : str
+        Units of ``margin``.
+    positions : (N, dp) array
+    orientation : None, one orientation or (N, ...) array
+    grid : PoseGrid or None
+        The grid the poses come from (needed by :meth:`components` and :meth:`reshape`).
+    """
+
+    feasible: NDArray[np.bool_]
+    margin: Array
+    metrics: Mapping[str, Array] = field(default_factory=dict)
+    violations: NDArray[np.bool_] | None = None
+    kind: str = ""
+    method: str = ""
+    units: str = ""
+    positions: Array | None = None
+    orientation: Any = None
+    grid: PoseGrid | None = None
+
+    def __len__(self) -> int:
+        return int(self.feasible.shape[0])
+
+    @property
+    def fraction(self) -> float:
+        """The fraction of feasible poses (0 to 1)."""
+        return float(np.count_nonzero(self.feasible)) / max(len(self), 1)
+
+    @property
+    def mrcv(self) -> Array:
+        """The maximum required cable velocity (N, m) of a twist workspace."""
+        if "mrcv" not in self.metrics:
+            raise AttributeError(f"a {self.kind or 'generic'} workspace result has no 'mrcv'")
+        return self.metrics["mrcv"]
+
+    def reshape(self, values: ArrayLike | None = None) -> NDArray[Any]:
+        """A per-pose array (``feasible`` by default) reshaped to the grid."""
+        g = self._grid("reshape")
+        return g.reshape(self.feasible if values is None else values)
+
+    def _grid(self, what: str) -> PoseGrid:
+        if self.grid is None:
+            raise InvalidInputError(
+                f"{what} needs the grid structure: evaluate the workspace on a PoseGrid "
+                "(polycdpr.workspace.grid)"
+            )
+        return self.grid
+
+    def labels(self) -> NDArray[np.int64]:
+        """Component label of every pose: ``-1`` infeasible, ``0`` the largest component,
+        ``1`` the next, ... (ties broken by the smallest pose index)."""
+        out = np.full(len(self), -1, dtype=np.int64)
+        for k, comp in enumerate(self.components()):
+            out[comp] = k
+        return out
+
+    def components(self) -> list[NDArray[np.int64]]:
+        """The connected components of the feasible poses on the grid graph.
+
+        Returns a list of sorted pose-index arrays, largest component first.
+
+        Algorithm
+        ---------
+        The grid graph (:func:`grid_edges`, axis neighbours) restricted to feasible
+        poses, split by :func:`networkx.connected_components` (breadth-first search).
+        """
+        import networkx as nx
+
+        g = self._grid("components")
+        feas = np.asarray(self.feasible, dtype=bool)
+        E = g.edges()
+        keep = feas[E[:, 0]] & feas[E[:, 1]]
+        G = nx.Graph()
+        G.add_nodes_from(np.flatnonzero(feas).tolist())
+        G.add_edges_from(E[keep].tolist())
+        comps = [np.array(sorted(c), dtype=np.int64) for c in nx.connected_components(G)]
+        comps.sort(key=lambda c: (-c.size, int(c[0])))
+        return comps
+
+
+# --------------------------------------------------------------------------------------
+# Twist feasible workspace
+# --------------------------------------------------------------------------------------
+
+
+def _chunks(N: int, chunk_size: int) -> list[slice]:
+    return [slice(s, min(s + chunk_size, N)) for s in range(0, N, chunk_size)]
+
+
+def twist_feasible_workspace(
+    robot: Any,
+    poses: Any,
+    rts: ConvexSet,
+    acvs: ConvexSet | None = None,
+    method: str = "cable-space",
+    tol: float | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: Progress | None = None,
+) -> WorkspaceResult:
+    """The twist feasible workspace (TFW): twist feasibility at every pose.
+
+    Parameters
+    ----------
+    robot : CableRobot
+    poses : PoseGrid, positions (N, dp), or (positions, orientation)
+    rts : ConvexSet in R^n
+        The required twist set.
+    acvs : ConvexSet in R^m, optional
+        The available cable velocity set; by default the box of
+        ``robot.velocity_limits``.
+    method : str
+        A twist backend (:data:`polycdpr.twist.BACKENDS`).  ``"cable-space"`` and
+        ``"twist-space"`` run vectorised; others are called per chunk.
+    tol : float, optional
+    chunk_size : int
+        Poses per chunk: the sweep's memory is ``O(chunk_size · m · n)``.
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk (e.g. to drive a progress bar).
+
+    Returns
+    -------
+    WorkspaceResult
+        ``kind="twist"``, ``units="m/s"``, ``metrics={"mrcv": (N, m)}``.
+
+    Algorithm
+    ---------
+    Per chunk: the Jacobians of all its poses (``robot.jacobian``, batched), the
+    signed range of each cable velocity over the RTS by the support function
+    (``J c ± |J| h`` for a box RTS), the MRCV from it and the margin
+    ``min_{i, j} (d_i - c_i·J t_j)`` of the chosen backend (seed paper, eqs. (7),
+    (13), (14) and Fig. 6).
+    """
+    if int(chunk_size) != chunk_size or chunk_size < 1:
+        raise InvalidInputError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be callable(done, total), got {progress!r}")
+    ps = _poses(robot, poses)
+    m, n = int(robot.m), int(robot.n)
+    acvs = _twist._default_acvs(robot) if acvs is None else acvs
+    req = _twist._required(rts, n)
+    lim = _twist._limits(acvs, m)
+    fn = _twist.BACKENDS.get(method)
+    rt = tolerance.rtol(tol)
+    treq = None
+    if method == "twist-space":
+        treq = _twist._Required("vertices", n, T=req.vertices())
+        lim_rows = _twist._Limits(lim.C, lim.d, lim.constraint, lim.limit, lim.n_constraints, m)
+    N = ps.positions.shape[0]
+    feasible = np.empty(N, dtype=bool)
+    margin = np.empty(N)
+    mrcv = np.empty((N, m))
+    viol = np.empty((N, lim.n_constraints), dtype=bool)
+    done = 0
+    for rows in _chunks(N, int(chunk_size)):
+        ori = ps.orientation[rows] if ps.batched_orientation else ps.orientation
+        J = robot.jacobian(ps.positions[rows], ori)
+        lo_v, hi_v = _twist._cable_range(J, req)
+        np.maximum(-lo_v, hi_v, out=mrcv[rows])
+        if method == "cable-space":
+            support = (
+                np.concatenate([hi_v, -lo_v], axis=-1) if lim.box is not None
+                else _twist._row_support(J, req, lim, "cable")
+            )
+            res = _twist._batch_result(support, lim, rt, method)
+        elif method == "twist-space":
+            assert treq is not None
+            res = _twist._batch(J, treq, lim_rows, rt, "twist", method)
+        else:
+            res = fn(J, rts, acvs, tol) if method in _twist._BATCHED else \
+                _twist.twist_feasible(J, rts, acvs, method=method, tol=tol)
+        feasible[rows] = res.feasible
+        margin[rows] = res.margin
+        if res.violations is not None and res.violations.shape[1] == lim.n_constraints:
+            viol[rows] = res.violations
+        else:
+            viol[rows] = False
+        done = rows.stop
+        if progress is not None:
+            progress(done, N)
+    return WorkspaceResult(
+        feasible=feasible,
+        margin=margin,
+        metrics={"mrcv": mrcv},
+        violations=viol,
+        kind="twist",
+        method=method,
+        units="m/s",
+        positions=ps.positions,
+        orientation=ps.orientation,
+        grid=ps.grid,
+    )
+
+
+# ======================================================================================
+# Wrench feasible workspace and the combined workspace: added by the wrench engineer
+# below this line (wrench_feasible_workspace, feasible_workspace), reusing PoseGrid,
+# _poses, _chunks and WorkspaceResult.
+# ======================================================================================
