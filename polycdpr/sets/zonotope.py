@@ -1,0 +1,746 @@
+"""Zonotopes ``c + G u, u in [-1, 1]^k`` and axis-aligned boxes, in closed form.
+
+The pure functions :func:`zonotope_hrep`, :func:`zonotope_vertices` and
+:func:`zonotope_facets_batched` work on plain arrays; :class:`Zonotope` and
+:class:`Box` wrap them.  Other modules (containment, wrench analysis) call the
+pure functions directly.
+
+Algorithm
+---------
+The facets of a full-dimensional zonotope in R^d are spanned by the
+(d-1)-subsets of its generators (the hyperplane-shifting method): a subset that
+spans a hyperplane with unit normal n gives the facet pair
+``|n·(x - c)| <= ||Gᵀn||_1``, the offset being the support function.  No vertex
+enumeration and no cdd are involved, so no facet can be lost to floating point
+(cdd returns 380 of the 504 facets of a 6-D zonotope with 10 generators).
+
+References
+----------
+M. Gouttefarde and S. Krut, "Characterization of parallel manipulator available
+wrench set facets", Advances in Robot Kinematics, 2010.
+S. Bouchard, C. Gosselin and B. Moore, "On the ability of a cable-driven robot
+to generate a prescribed set of wrenches", J. Mechanisms Robotics 2(1), 2010.
+M. Althoff, "Reachability analysis and its application to the safety assessment
+of autonomous cars", PhD thesis, TU Munich, 2010 (Theorem 2.1; CORA's
+``polytope(zonotope)``).
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from polycdpr.errors import InvalidInputError
+from polycdpr.sets._checks import as_batch_of_matrices, as_matrix, as_points, as_vector
+from polycdpr.sets.base import ConvexSet
+from polycdpr.sets.tolerance import rtol
+
+if TYPE_CHECKING:
+    from polycdpr.sets.hpolytope import HPolytope
+    from polycdpr.sets.vpolytope import VPolytope
+
+__all__ = [
+    "BatchedFacets",
+    "Box",
+    "Zonotope",
+    "reduce_generators",
+    "zonotope_facets_batched",
+    "zonotope_hrep",
+    "zonotope_vertices",
+]
+
+FloatArray = NDArray[np.float64]
+HRep = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+
+#: largest number of non-degenerate axes for which ``Box.vertices`` lists its 2^d corners
+MAX_BOX_VERTEX_DIM = 16
+
+
+# ---- index tables (cached: the same shapes recur for every pose) -----------
+
+
+def _readonly(a: NDArray[Any]) -> NDArray[Any]:
+    a.flags.writeable = False
+    return a
+
+
+@functools.lru_cache(maxsize=256)
+def _combinations(k: int, r: int) -> NDArray[np.intp]:
+    """All r-subsets of range(k) as rows of a (C(k, r), r) index array."""
+    if r == 0:
+        return _readonly(np.zeros((1, 0), dtype=np.intp))
+    flat = np.fromiter(
+        itertools.chain.from_iterable(itertools.combinations(range(k), r)),
+        dtype=np.intp,
+        count=math.comb(k, r) * r,
+    )
+    return _readonly(flat.reshape(-1, r))
+
+
+@functools.lru_cache(maxsize=256)
+def _complements(k: int, r: int) -> NDArray[np.intp]:
+    """Row i: the complement in range(k) of row i of ``_combinations(k, r)``, sorted."""
+    combos = _combinations(k, r)
+    mask = np.ones((combos.shape[0], k), dtype=bool)
+    mask[np.arange(combos.shape[0])[:, None], combos] = False
+    return _readonly(np.nonzero(mask)[1].reshape(combos.shape[0], k - r))
+
+
+@functools.lru_cache(maxsize=32)
+def _minor_columns(r: int) -> NDArray[np.intp]:
+    """Row i: the r-1 column indices other than i."""
+    return _readonly(np.array([[j for j in range(r) if j != i] for i in range(r)], dtype=np.intp))
+
+
+@functools.lru_cache(maxsize=32)
+def _sign_table(m: int) -> NDArray[np.float64]:
+    """All 2^m sign vectors in {-1, +1}^m as rows."""
+    bits = (np.arange(2**m)[:, None] >> np.arange(m)[None, :]) & 1
+    return _readonly(1.0 - 2.0 * bits.astype(float))
+
+
+# ---- small dense kernels ---------------------------------------------------
+
+
+def _det(A: FloatArray) -> FloatArray:
+    """Determinants of stacked square matrices; explicit formulas up to 3x3
+    because LAPACK's per-matrix overhead dominates for tiny matrices."""
+    n = A.shape[-1]
+    if n == 0:
+        return np.ones(A.shape[:-2])
+    if n == 1:
+        return A[..., 0, 0].copy()
+    if n == 2:
+        return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
+    if n == 3:
+        return (
+            A[..., 0, 0] * (A[..., 1, 1] * A[..., 2, 2] - A[..., 1, 2] * A[..., 2, 1])
+            - A[..., 0, 1] * (A[..., 1, 0] * A[..., 2, 2] - A[..., 1, 2] * A[..., 2, 0])
+            + A[..., 0, 2] * (A[..., 1, 0] * A[..., 2, 1] - A[..., 1, 1] * A[..., 2, 0])
+        )
+    return np.asarray(np.linalg.det(A), dtype=float)
+
+
+def _cross(M: FloatArray) -> FloatArray:
+    """Generalised cross product of the r-1 rows of each stacked (r-1, r) matrix.
+
+    The result is orthogonal to every row, has norm equal to the (r-1)-volume
+    of the rows, and is zero exactly when the rows are linearly dependent.
+
+    Algorithm
+    ---------
+    Cofactor expansion: component i is ``(-1)^i det(M without column i)``.
+    """
+    r = M.shape[-1]
+    if r == 1:
+        return np.ones((*M.shape[:-2], 1))
+    if r == 2:
+        return np.stack([M[..., 0, 1], -M[..., 0, 0]], axis=-1)
+    if r == 3:
+        return np.cross(M[..., 0, :], M[..., 1, :])
+    minors = np.moveaxis(M[..., _minor_columns(r)], -2, -3)  # (..., r, r-1, r-1)
+    signs = np.where(np.arange(r) % 2 == 0, 1.0, -1.0)
+    return signs * _det(minors)
+
+
+def _unit_columns(G: FloatArray) -> tuple[FloatArray, FloatArray]:
+    norms = np.linalg.norm(G, axis=-2)
+    safe = np.where(norms > 0.0, norms, 1.0)
+    return G / safe[..., None, :], norms
+
+
+# ---- input checks ----------------------------------------------------------
+
+
+def _check_zonotope(center: ArrayLike, generators: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    c = as_vector("center", center)
+    if c.size == 0:
+        raise InvalidInputError("center must have at least one coordinate, got shape (0,)")
+    G = as_matrix("generators", generators)
+    if G.shape[0] != c.size:
+        raise InvalidInputError(
+            f"generators must have shape ({c.size}, k) to match center of length {c.size} "
+            f"(generators are columns), got shape {G.shape}"
+        )
+    return c, G
+
+
+# ---- generator reduction ---------------------------------------------------
+
+
+def _reduce(G: FloatArray, t: float) -> FloatArray:
+    """Drop zero columns and merge parallel/antiparallel ones (lengths summed)."""
+    k = G.shape[1]
+    if k == 0:
+        return G
+    norms = np.linalg.norm(G, axis=0)
+    keep = norms > t * norms.max()
+    G, norms = G[:, keep], norms[keep]
+    k = G.shape[1]
+    if k <= 1:
+        return G
+    U = G / norms
+    C = U.T @ U
+    # The sine of the angle, ||u_i - (u_i·u_j) u_j||, resolves to about 1e-16,
+    # whereas 1 - |cos| would only resolve angles to about 1e-8.
+    near = np.abs(C) > 0.5
+    np.fill_diagonal(near, False)
+    close = np.eye(k, dtype=bool)
+    i, j = np.nonzero(near)
+    if i.size:
+        sine = np.linalg.norm(U[:, i] - C[i, j] * U[:, j], axis=0)
+        close[i[sine <= t], j[sine <= t]] = True
+    rep = np.argmax(close, axis=0)  # first (smallest) index parallel to each column
+    while True:  # collapse chains i ~ j ~ l so that every column points at a fixed point
+        nxt = rep[rep]
+        if np.array_equal(nxt, rep):
+            break
+        rep = nxt
+    reps, group = np.unique(rep, return_inverse=True)
+    if reps.size == k:
+        return G
+    S = np.zeros((k, reps.size))
+    S[np.arange(k), group] = np.where(C[rep, np.arange(k)] >= 0.0, 1.0, -1.0)
+    return G @ S
+
+
+def reduce_generators(generators: ArrayLike, tol: float | None = None) -> FloatArray:
+    """The generator matrix with zero columns dropped and parallel columns merged.
+
+    Parameters
+    ----------
+    generators : array_like, shape (d, k)
+        Generators as columns.
+    tol : float, optional
+        Relative tolerance (default of :mod:`polycdpr.sets.tolerance`): a column
+        shorter than ``tol`` times the longest is zero; two columns whose angle
+        has a sine below ``tol`` are parallel.
+
+    Returns
+    -------
+    ndarray, shape (d, k')
+        The reduced generators; each merged column is the first column of its
+        group, lengthened by the (signed) lengths of the others.
+
+    Algorithm
+    ---------
+    Pairwise sines between unit columns (screened by the Gram matrix); a
+    parallel group ``{g_i}`` is replaced by ``sum_i sign(g_1·g_i) g_i``, which
+    generates the same segment ``sum_i [-g_i, g_i]``.
+    """
+    G = as_matrix("generators", generators)
+    return _reduce(G, rtol(tol))
+
+
+def _range_basis(G: FloatArray, t: float) -> tuple[int, FloatArray]:
+    """Numerical rank of G (singular values above ``t * s_max``) and the full U of its SVD."""
+    d = G.shape[0]
+    if G.shape[1] == 0:
+        return 0, np.eye(d)
+    U, s, _ = np.linalg.svd(G, full_matrices=True)
+    if s[0] == 0.0:
+        return 0, U
+    return int(np.count_nonzero(s > t * s[0])), U
+
+
+# ---- facets of a full-dimensional zonotope ----------------------------------
+
+
+def _facets(G: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Facets of the zonotope ``G u`` (centre 0) for G (r, k) of full row rank r.
+
+    Returns unit normals (F, r) (one per facet pair), half-widths ``||Gᵀn||_1`` (F,)
+    and the in-plane mask (F, k): which generators lie in each facet's hyperplane.
+    """
+    r, k = G.shape
+    if r == 1:
+        return np.ones((1, 1)), np.abs(G).sum(axis=1), np.zeros((1, k), dtype=bool)
+    Gu, _ = _unit_columns(G)
+    subsets = _combinations(k, r - 1)
+    normals = _cross(Gu.T[subsets])  # (F0, r)
+    length = np.linalg.norm(normals, axis=1)
+    ok = length > t  # dependent subsets span no hyperplane
+    normals = normals[ok] / length[ok, None]
+    subsets = subsets[ok]
+    sines = normals @ Gu
+    inplane = np.abs(sines) <= t
+    inplane[np.arange(subsets.shape[0])[:, None], subsets] = True
+    if np.any(inplane.sum(axis=1) > r - 1):
+        # Non-general position: several subsets span the same hyperplane.  The
+        # set of generators lying in it identifies the hyperplane combinatorially,
+        # so group on that boolean pattern (no rounding of floats).
+        _, first = np.unique(inplane, axis=0, return_index=True)
+        first.sort()
+        normals, inplane = normals[first], inplane[first]
+    half = np.abs(normals @ G).sum(axis=1)
+    return normals, half, inplane
+
+
+def _hrep(c: FloatArray, G: FloatArray, t: float) -> HRep:
+    d = c.size
+    Gr = _reduce(G, t)
+    r, U = _range_basis(Gr, t)
+    if r == 0:
+        return np.zeros((0, d)), np.zeros(0), np.eye(d), c.copy()
+    if r == d:
+        normals, half, _ = _facets(Gr, t)
+    else:
+        Ur = U[:, :r]
+        normals, half, _ = _facets(Ur.T @ Gr, t)
+        normals = normals @ Ur.T
+    nc = normals @ c
+    A = np.vstack([normals, -normals])
+    b = np.concatenate([nc + half, half - nc])
+    Aeq = np.ascontiguousarray(U[:, r:].T)
+    return A, b, Aeq, Aeq @ c
+
+
+def zonotope_hrep(center: ArrayLike, generators: ArrayLike, tol: float | None = None) -> HRep:
+    """Closed-form H-representation of the zonotope ``c + G u, u in [-1, 1]^k``.
+
+    Parameters
+    ----------
+    center : array_like, shape (d,)
+    generators : array_like, shape (d, k)
+        Generators as columns (k may be 0).
+    tol : float, optional
+        Relative tolerance for zero/parallel generators, the rank of G and
+        coplanar generators (default of :mod:`polycdpr.sets.tolerance`).
+
+    Returns
+    -------
+    A : ndarray, shape (2F, d)
+        Unit-norm facet normals: rows ``n_1..n_F`` then ``-n_1..-n_F``.
+    b : ndarray, shape (2F,)
+    Aeq : ndarray, shape (d - r, d)
+        Orthonormal rows spanning the complement of range(G) (r = rank G).
+    beq : ndarray, shape (d - r,)
+        The set is ``{x : A x <= b, Aeq x = beq}``.
+
+    Algorithm
+    ---------
+    Hyperplane shifting (Gouttefarde & Krut 2010; Bouchard, Gosselin & Moore
+    2010; Althoff 2010, Thm. 2.1).  Zero and parallel generators are merged
+    first.  For G of full rank, every (d-1)-subset of generators that is
+    linearly independent spans a hyperplane whose normal n is the generalised
+    cross product of the subset (cofactor expansion, batched over all subsets);
+    the facet pair is ``±n·x <= ±n·c + ||Gᵀn||_1``.  Subsets spanning the same
+    hyperplane (coplanar generators) are grouped by the set of generators lying
+    in it.  For rank r < d, the facets of the r-dimensional zonotope are computed
+    in an orthonormal basis U of range(G) (SVD) and mapped back; the orthogonal
+    complement gives the equalities.  Rank 0 is the point c.
+    """
+    c, G = _check_zonotope(center, generators)
+    return _hrep(c, G, rtol(tol))
+
+
+# ---- vertices ---------------------------------------------------------------
+
+
+def _vertex_signs(G: FloatArray, t: float) -> NDArray[np.float64]:
+    """Sign vectors s (rows) of the vertices ``G s`` of the zonotope ``G u``.
+
+    G (r, k) has full row rank r; its columns need not be reduced.
+    """
+    r, k = G.shape
+    if r == 1:
+        s = np.sign(G[0])
+        return np.vstack([s, -s])
+    if r == 2:
+        # The normal fan is cut by the k lines g_j^⊥; one direction inside each
+        # of its 2k sectors gives one vertex (the plane case in O(k log k)).
+        theta = np.arctan2(G[1], G[0])
+        bounds = np.sort(np.mod(np.concatenate([theta + np.pi / 2, theta - np.pi / 2]), 2 * np.pi))
+        gaps = np.diff(np.append(bounds, bounds[0] + 2 * np.pi))
+        mids = (bounds + gaps / 2)[gaps > t]
+        y = np.stack([np.cos(mids), np.sin(mids)])
+        return np.unique(np.sign(G.T @ y).T, axis=0)
+    normals, _, inplane = _facets(G, t)
+    outer = np.where(inplane, 0.0, np.sign(normals @ G))
+    count = inplane.sum(axis=1)
+    pieces = []
+    simple = count == r - 1
+    if np.any(simple):
+        # A facet in general position is a parallelotope: all 2^(r-1) sign
+        # combinations of its own generators are vertices.
+        rows = outer[simple]
+        cols = np.nonzero(inplane[simple])[1].reshape(rows.shape[0], r - 1)
+        table = _sign_table(r - 1)
+        signs = np.repeat(rows[:, None, :], table.shape[0], axis=1)
+        signs[
+            np.arange(rows.shape[0])[:, None, None],
+            np.arange(table.shape[0])[None, :, None],
+            cols[:, None, :],
+        ] = table[None]
+        pieces.append(signs.reshape(-1, k))
+    for f in np.nonzero(~simple)[0]:
+        # A facet with more than r-1 coplanar generators is itself a zonotope
+        # of dimension r-1: recurse in an orthonormal basis of its hyperplane.
+        own = np.nonzero(inplane[f])[0]
+        basis = np.linalg.svd(normals[f][None, :], full_matrices=True)[2][1:]  # (r-1, r)
+        sub = _vertex_signs(basis @ G[:, own], t)
+        signs = np.repeat(outer[f][None, :], sub.shape[0], axis=0)
+        signs[:, own] = sub
+        pieces.append(signs)
+    half = np.unique(np.vstack(pieces), axis=0)
+    return np.unique(np.vstack([half, -half]), axis=0)
+
+
+def _vertices(c: FloatArray, G: FloatArray, t: float) -> FloatArray:
+    Gr = _reduce(G, t)
+    r, U = _range_basis(Gr, t)
+    if r == 0:
+        return c[None, :].copy()
+    Gp = Gr if r == c.size else U[:, :r].T @ Gr
+    return c + _vertex_signs(Gp, t) @ Gr.T
+
+
+def zonotope_vertices(
+    center: ArrayLike, generators: ArrayLike, tol: float | None = None
+) -> FloatArray:
+    """The vertices of the zonotope ``c + G u, u in [-1, 1]^k`` as rows (V, d).
+
+    Algorithm
+    ---------
+    Zero and parallel generators are merged, and a rank-deficient G is handled
+    in an orthonormal basis of its range.  Every vertex lies on a facet; on the
+    facet with normal n, its signs are ``sign(g_j·n)`` on the generators off
+    the facet's hyperplane, and on the generators in it they are the signs of a
+    vertex of the facet, itself a zonotope of one dimension less.  A facet in
+    general position is a parallelotope (all 2^(d-1) sign combinations); one
+    with more coplanar generators recurses.  The plane (d = 2) takes one
+    direction in each of the 2k sectors of the normal fan (angle sort).  Signs
+    are integers, so duplicates are removed exactly.  The cost follows the
+    number of facets (``C(k, d-1)``), not ``2^k``.
+    """
+    c, G = _check_zonotope(center, generators)
+    return _vertices(c, G, rtol(tol))
+
+
+# ---- batched facets (one zonotope per pose) ----------------------------------
+
+
+class BatchedFacets(NamedTuple):
+    """Facets of N zonotopes with the same generator count.
+
+    Attributes
+    ----------
+    normals : ndarray, shape (N, F, d)
+        Unit normals, one per facet pair and (d-1)-subset of generators (subset
+        order of ``itertools.combinations``); zero where ``valid`` is False.
+    half_widths : ndarray, shape (N, F)
+        ``||Gᵀn||_1``: the zonotope is ``{x : |n·(x - c)| <= half_width}`` over
+        the valid rows, *when* ``full_rank`` holds.
+    full_rank : ndarray, shape (N,)
+        Whether G has rank d.  Where False, the rows do not describe the set
+        (it is lower-dimensional and needs equalities): use :func:`zonotope_hrep`.
+    valid : ndarray, shape (N, F)
+        Whether the subset is linearly independent (spans a hyperplane).
+        Coplanar generators give duplicate valid rows; they are kept (harmless
+        for containment and margins) so that F is the same for every pose.
+    """
+
+    normals: FloatArray
+    half_widths: FloatArray
+    full_rank: NDArray[np.bool_]
+    valid: NDArray[np.bool_]
+
+
+def _batched_primal(Gu: FloatArray, subsets: NDArray[np.intp]) -> FloatArray:
+    return _cross(np.swapaxes(Gu, 1, 2)[:, subsets])  # (N, F, d)
+
+
+def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> BatchedFacets:
+    """Facet normals and half-widths of many zonotopes at once (no loop over poses).
+
+    Parameters
+    ----------
+    generators : array_like, shape (N, d, k) or (d, k)
+        One generator matrix per pose (e.g. wrench matrices); a single matrix
+        gives results without the leading N axis.
+    tol : float, optional
+        Relative tolerance of the independence and rank tests.
+
+    Returns
+    -------
+    BatchedFacets
+
+    Algorithm
+    ---------
+    Hyperplane shifting as in :func:`zonotope_hrep`, without merging or
+    deduplication so that every pose has the same ``F = C(k, d-1)`` rows.  The
+    normal of each subset is the generalised cross product of its unit
+    generators, computed by explicit cofactors batched over poses and subsets.
+    A pose is full-rank when some subset is independent and no valid normal has
+    a half-width below ``tol * sum_j ||g_j||`` (a flat direction).
+    """
+    G, single = as_batch_of_matrices("generators", generators)
+    N, d, k = G.shape
+    t = rtol(tol)
+    Gu, norms = _unit_columns(G)
+    if d == 1:
+        normals = np.ones((N, 1, 1))
+        raw_valid = np.ones((N, 1), dtype=bool)
+    else:
+        raw = _batched_primal(Gu, _combinations(k, d - 1))
+        length = np.linalg.norm(raw, axis=-1)
+        raw_valid = length > t
+        scale = np.where(raw_valid, length, 1.0)[..., None]
+        normals = np.where(raw_valid[..., None], raw / scale, 0.0)
+    half = np.abs(normals @ G).sum(axis=-1)
+    flat = raw_valid & (half <= t * norms.sum(axis=-1)[:, None])
+    full_rank = raw_valid.any(axis=-1) & ~flat.any(axis=-1)
+    out = BatchedFacets(normals, half, full_rank, raw_valid)
+    if single:
+        return BatchedFacets(out.normals[0], out.half_widths[0], out.full_rank[0], out.valid[0])
+    return out
+
+
+# ---- the classes --------------------------------------------------------------
+
+
+class Zonotope(ConvexSet):
+    """The zonotope ``{c + G u : u in [-1, 1]^k}``; generators are the columns of G.
+
+    Parameters
+    ----------
+    center : array_like, shape (d,)
+    generators : array_like, shape (d, k)
+        k = 0 (shape (d, 0)) is the single point c.
+
+    Notes
+    -----
+    Immutable: ``center`` and ``generators`` are read-only copies; the
+    H-representation and vertices are computed once, in closed form, and cached.
+    """
+
+    def __init__(self, center: ArrayLike, generators: ArrayLike) -> None:
+        c, G = _check_zonotope(center, generators)
+        self._center = _readonly(c)
+        self._generators = _readonly(G)
+
+    # ---- data ---------------------------------------------------------------
+
+    @property
+    def center(self) -> FloatArray:
+        """The centre c, shape (d,)."""
+        return self._center
+
+    @property
+    def generators(self) -> FloatArray:
+        """The generator matrix G, shape (d, k), generators as columns."""
+        return self._generators
+
+    @property
+    def order(self) -> float:
+        """The order k / d (number of generators per dimension)."""
+        return self._generators.shape[1] / self.ambient_dim
+
+    @property
+    def ambient_dim(self) -> int:
+        return int(self._center.size)
+
+    def dim(self) -> int:
+        """The affine dimension: the numerical rank of G (singular values above
+        ``RTOL`` times the largest)."""
+        return _range_basis(self._reduced_generators, rtol())[0]
+
+    def is_empty(self) -> bool:
+        return False
+
+    def is_bounded(self) -> bool:
+        return True
+
+    # ---- derived representations (cached) ----------------------------------
+
+    @functools.cached_property
+    def _reduced_generators(self) -> FloatArray:
+        return _readonly(_reduce(self._generators, rtol()))
+
+    @functools.cached_property
+    def _hrep(self) -> HRep:
+        A, b, Aeq, beq = _hrep(self._center, self._reduced_generators, rtol())
+        return _readonly(A), _readonly(b), _readonly(Aeq), _readonly(beq)
+
+    @functools.cached_property
+    def _half_widths(self) -> FloatArray:
+        A, b, _, _ = self._hrep
+        return _readonly(b - A @ self._center)
+
+    @functools.cached_property
+    def vertices(self) -> FloatArray:
+        """The vertices as rows (V, d), in closed form (see :func:`zonotope_vertices`)."""
+        return _readonly(_vertices(self._center, self._reduced_generators, rtol()))
+
+    def to_h(self) -> HPolytope:
+        """The closed-form H-representation (see :func:`zonotope_hrep`)."""
+        from polycdpr.sets.hpolytope import HPolytope
+
+        A, b, Aeq, beq = self._hrep
+        return HPolytope(A, b, Aeq, beq)
+
+    def to_v(self) -> VPolytope:
+        """The V-representation ``conv(vertices)``."""
+        from polycdpr.sets.vpolytope import VPolytope
+
+        return VPolytope(self.vertices)
+
+    def reduced(self) -> Zonotope:
+        """The same set with zero generators dropped and parallel ones merged."""
+        return Zonotope(self._center, self._reduced_generators)
+
+    # ---- queries --------------------------------------------------------------
+
+    def support(self, D: ArrayLike) -> Any:
+        """Support function ``h(d) = d·c + ||Gᵀd||_1`` for directions as rows of D.
+
+        Algorithm
+        ---------
+        Closed form: the maximum of ``d·G u`` over the cube is ``sum_j |d·g_j|``.
+        """
+        X, single = as_points("D", D, self.ambient_dim)
+        h = X @ self._center + np.abs(X @ self._generators).sum(axis=1)
+        return float(h[0]) if single else h
+
+    def contains_points(self, X: ArrayLike, tol: float | None = None) -> Any:
+        """Membership of the rows of X through the cached closed-form H-rep.
+
+        A point counts as inside when every unit-normal facet row is violated by
+        at most ``tol * max(||x||, ||c||, max half-width)`` (and likewise the
+        equalities), so the verdict does not depend on units.
+        """
+        P, single = as_points("X", X, self.ambient_dim)
+        t = rtol(tol)
+        A, _, Aeq, _ = self._hrep
+        half = self._half_widths
+        Y = P - self._center
+        size = max(float(half.max()) if half.size else 0.0, float(np.linalg.norm(self._center)))
+        slack = t * np.maximum(np.linalg.norm(P, axis=1), size)
+        ok = np.all(Y @ A.T <= half + slack[:, None], axis=1)
+        if Aeq.shape[0]:
+            ok &= np.all(np.abs(Y @ Aeq.T) <= slack[:, None], axis=1)
+        return bool(ok[0]) if single else ok
+
+    # ---- operations -----------------------------------------------------------
+
+    def linear_map(self, M: ArrayLike) -> Zonotope:
+        """The image ``M Z = Zonotope(M c, M G)`` (exact, any M of shape (p, d))."""
+        Mm = self._check_map(M)
+        return Zonotope(Mm @ self._center, Mm @ self._generators)
+
+    def project(self, dims: Sequence[int] | ArrayLike) -> Zonotope:
+        """The coordinate projection onto ``dims``: ``Zonotope(c[dims], G[dims])``."""
+        idx = np.nonzero(self._selection(dims))[1]
+        return Zonotope(self._center[idx], self._generators[idx])
+
+    def __repr__(self) -> str:
+        return f"Zonotope(ambient_dim={self.ambient_dim}, generators={self._generators.shape[1]})"
+
+
+class Box(Zonotope):
+    """The axis-aligned box ``{x : lo <= x <= hi}``, a zonotope with axis generators.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (d,)
+        Bounds with ``lo <= hi``; ``lo[i] == hi[i]`` makes axis i degenerate
+        (no generator along it, an equality in the H-rep).
+    """
+
+    def __init__(self, lo: ArrayLike, hi: ArrayLike) -> None:
+        low = as_vector("lo", lo)
+        if low.size == 0:
+            raise InvalidInputError("lo must have at least one coordinate, got shape (0,)")
+        high = as_vector("hi", hi, size=low.size)
+        bad = np.nonzero(low > high)[0]
+        if bad.size:
+            i = int(bad[0])
+            raise InvalidInputError(
+                f"lo must not exceed hi: lo[{i}] = {low[i]!r} > hi[{i}] = {high[i]!r}"
+            )
+        radius = (high - low) / 2.0
+        axes = np.nonzero(radius > 0.0)[0]
+        G = np.zeros((low.size, axes.size))
+        G[axes, np.arange(axes.size)] = radius[axes]
+        super().__init__((low + high) / 2.0, G)
+        self._lo = _readonly(low)
+        self._hi = _readonly(high)
+
+    @property
+    def lo(self) -> FloatArray:
+        """Lower bounds, shape (d,)."""
+        return self._lo
+
+    @property
+    def hi(self) -> FloatArray:
+        """Upper bounds, shape (d,)."""
+        return self._hi
+
+    def dim(self) -> int:
+        return int(np.count_nonzero(self._hi > self._lo))
+
+    @functools.cached_property
+    def _reduced_generators(self) -> FloatArray:
+        return self._generators
+
+    @functools.cached_property
+    def _hrep(self) -> HRep:
+        """Two axis rows per axis of positive width, one equality per flat axis."""
+        d = self.ambient_dim
+        wide = self._hi > self._lo
+        eye = np.eye(d)
+        A = np.vstack([eye[wide], -eye[wide]])
+        b = np.concatenate([self._hi[wide], -self._lo[wide]])
+        Aeq = eye[~wide]
+        beq = self._lo[~wide].copy()
+        return _readonly(A), _readonly(b), _readonly(Aeq), _readonly(beq)
+
+    @functools.cached_property
+    def vertices(self) -> FloatArray:
+        """The 2^w corners (w = number of axes of positive width) as rows.
+
+        Raises
+        ------
+        InvalidInputError
+            When w exceeds :data:`MAX_BOX_VERTEX_DIM` (the list would not fit).
+        """
+        wide = np.nonzero(self._hi > self._lo)[0]
+        if wide.size > MAX_BOX_VERTEX_DIM:
+            raise InvalidInputError(
+                f"a box with {wide.size} non-degenerate axes has 2^{wide.size} vertices; "
+                f"listing them is limited to {MAX_BOX_VERTEX_DIM} axes"
+            )
+        table = _sign_table(int(wide.size))
+        V = np.repeat(self._center[None, :], table.shape[0], axis=0)
+        # Corners exactly on the bounds, not c ± r with its rounding.
+        V[:, wide] = np.where(table > 0, self._hi[wide], self._lo[wide])
+        return _readonly(V)
+
+    def support(self, D: ArrayLike) -> Any:
+        """``h(d) = sum_i max(d_i lo_i, d_i hi_i)`` (closed form, exact at the corners)."""
+        X, single = as_points("D", D, self.ambient_dim)
+        h = np.maximum(X * self._lo, X * self._hi).sum(axis=1)
+        return float(h[0]) if single else h
+
+    def contains_points(self, X: ArrayLike, tol: float | None = None) -> Any:
+        """Bounds check ``lo - s <= x <= hi + s`` with ``s = tol * max(|x|_inf, |lo|, |hi|)``."""
+        P, single = as_points("X", X, self.ambient_dim)
+        t = rtol(tol)
+        size = max(float(np.abs(self._lo).max()), float(np.abs(self._hi).max()))
+        slack = t * np.maximum(np.abs(P).max(axis=1), size)[:, None]
+        ok = np.all((P >= self._lo - slack) & (P <= self._hi + slack), axis=1)
+        return bool(ok[0]) if single else ok
+
+    def project(self, dims: Sequence[int] | ArrayLike) -> Box:
+        """The coordinate projection onto ``dims``: ``Box(lo[dims], hi[dims])``."""
+        idx = np.nonzero(self._selection(dims))[1]
+        return Box(self._lo[idx], self._hi[idx])
+
+    def __repr__(self) -> str:
+        return f"Box(lo={self._lo.tolist()}, hi={self._hi.tolist()})"
