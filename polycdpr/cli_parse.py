@@ -20,8 +20,9 @@ Poses (``--pose``)
     ``x,y,z`` (3T), ``x,y,z,roll,pitch,yaw`` (3R3T, rad,
     ``R = Rz(yaw) Ry(pitch) Rx(roll)``).
 Grids (``--grid``)
-    ``150x110`` (points per axis, over the robot's workspace bounds) or
-    ``0.1:3.4:150,0.1:2.4:110`` (``lo:hi:count`` per axis).
+    ``150x110`` (cells per axis over the robot's workspace bounds, one pose at
+    each cell centre) or ``0.1:3.4:150,0.1:2.4:110`` (``lo:hi:count`` per axis,
+    end points included).
 
 Every function raises :class:`~polycdpr.errors.InvalidInputError` naming the
 option and what is wrong; none prints or exits.
@@ -264,7 +265,11 @@ def parse_pose(text: str, dp: int, orientation: str, name: str = "--pose") -> tu
 def parse_grid(
     text: str, dp: int, bounds: Float | None = None, name: str = "--grid"
 ) -> list[Float]:
-    """The coordinates of each grid axis: ``NXxNY[xNZ]`` over ``bounds`` or ``lo:hi:n,...``.
+    """The coordinates of each grid axis: ``NXxNY[xNZ]`` cells over ``bounds`` or ``lo:hi:n,...``.
+
+    The count form puts one pose at the centre of each of ``NX x NY`` equal
+    cells of ``bounds`` (so that poses stay off the corners of the frame, where
+    exit points often are); the range form includes both end points.
 
     Parameters
     ----------
@@ -297,8 +302,14 @@ def parse_grid(
         bnd = np.asarray(bounds, dtype=float)
         if bnd.shape != (dp, 2):
             raise InvalidInputError(f"{name}: bounds must have shape ({dp}, 2), got {bnd.shape}")
+        if not np.all(bnd[:, 0] < bnd[:, 1]):
+            raise InvalidInputError(f"{name}: bounds must have lo < hi on every axis")
         for k, c in enumerate(counts):
-            axes.append(np.linspace(bnd[k, 0], bnd[k, 1], _count(c, name)))
+            # cell centres: a grid over the frame's box never lands on an exit point
+            # at a corner of the frame (a zero-length cable has no Jacobian)
+            n = _count(c, name)
+            h = (bnd[k, 1] - bnd[k, 0]) / n
+            axes.append(bnd[k, 0] + h * (np.arange(n) + 0.5))
         return axes
     parts = _split(stripped, name)
     if len(parts) != dp:

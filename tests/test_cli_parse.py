@@ -176,9 +176,9 @@ def test_bad_poses(text: str, dp: int, kind: str, match: str) -> None:
 
 
 def test_grid_counts_over_bounds() -> None:
-    axes = parse_grid("5x3", 2, np.array([[0.0, 1.0], [0.0, 2.0]]))
-    np.testing.assert_allclose(axes[0], np.linspace(0, 1, 5))
-    np.testing.assert_allclose(axes[1], [0, 1, 2])
+    axes = parse_grid("5x3", 2, np.array([[0.0, 1.0], [0.0, 3.0]]))
+    np.testing.assert_allclose(axes[0], [0.1, 0.3, 0.5, 0.7, 0.9])
+    np.testing.assert_allclose(axes[1], [0.5, 1.5, 2.5])
 
 
 def test_grid_ranges() -> None:
