@@ -255,9 +255,9 @@ def _v_in_rows(
     dirs = _recession_directions(V)
     if dirs.shape[0]:
         rv = dirs @ An.T  # (r, m), unit directions against unit rows
-        k, i = np.unravel_index(int(np.argmax(rv)), rv.shape)
-        if rv[k, i] > t:
-            w = _push(X[0], dirs[k], An[i], float(bn[i]), scale)
+        k, r = (int(x) for x in np.unravel_index(int(np.argmax(rv)), rv.shape))
+        if rv[k, r] > t:
+            w = _push(X[0], dirs[k], An[r], float(bn[r]), scale)
             return ContainmentResult(False, float("-inf"), w, method)
     ok, margin, i = _from_slacks(slack, scale, t)
     return ContainmentResult(ok, margin, None if ok else X[j[i]].copy(), method)
@@ -318,34 +318,30 @@ def _v_in_h(outer: HPolytope, inner: VPolytope, tol: float | None) -> Containmen
 
 
 def _h_in_h(outer: HPolytope, inner: HPolytope, tol: float | None) -> ContainmentResult:
-    """H in H: one support LP of the inner set per row of the outer set."""
-    from polycdpr.sets import _lp
-
+    """H in H: the inner set's support over all rows of the outer set (one LP per row)."""
     method = "H-in-H (support LP per facet)"
     if inner.is_empty():
         return _empty_inner(method)
     An, bn = _stacked_rows(outer)
     if An.shape[0] == 0:
         return ContainmentResult(True, float("inf"), None, method)
-    h, X = _lp.support_values(An, inner.A, inner.b, inner.Aeq, inner.beq)
+    h = np.asarray(inner.support(An), dtype=float).reshape(-1)
     slack = bn - h
     scale = _scale(bn, h)
     ok, margin, i = _from_slacks(slack, scale, lp_rtol(tol))
     if ok:
         return ContainmentResult(True, margin, None, method)
-    if np.isfinite(h[i]):
-        return ContainmentResult(False, margin, X[i].copy(), method)
     return ContainmentResult(False, margin, _h_witness(inner, An[i], float(bn[i]), scale), method)
 
 
 def _h_witness(inner: HPolytope, a: Array, b: float, scale: float) -> Array:
-    """A point of the H-polytope ``inner`` with ``a·x > b``, inner unbounded along ``a``.
+    """A point of the H-polytope ``inner`` with ``a·x > b`` (known to exist).
 
     Algorithm
     ---------
     The LP ``max a·x`` over ``inner ∩ {a·x <= b + max(scale, 1)}``: the extra
-    row bounds it, so its maximiser lies at least ``max(scale, 1)`` beyond
-    the outer row.
+    row keeps it bounded when the inner set is unbounded along ``a``, and its
+    maximiser lies beyond the outer row by ``min(h(a), b + max(scale, 1)) - b``.
     """
     from polycdpr.sets import _lp
 
@@ -385,7 +381,8 @@ def _v_in_v(outer: VPolytope, inner: VPolytope, tol: float | None) -> Containmen
             s = (2.0 * scale + max(scale, 1.0)) / rd[k]
             w = X[0] + s * dirs[k]
             return ContainmentResult(False, float("-inf"), w, method)
-    return ContainmentResult(True, -float(max(dist.max(), 0.0)), None, method)
+    # distances within the LP tolerance are solver noise around 0
+    return ContainmentResult(True, 0.0, None, method)
 
 
 def _via_outer_h(outer: ConvexSet, inner: ConvexSet, tol: float | None) -> ContainmentResult:

@@ -56,7 +56,6 @@ def minkowski_sum(S: ConvexSet, T: ConvexSet) -> ConvexSet:
     docstring).
     """
     from polycdpr.sets.hpolytope import HPolytope
-    from polycdpr.sets.vpolytope import VPolytope
     from polycdpr.sets.zonotope import Box, Zonotope
 
     for name, X in (("S", S), ("T", T)):
@@ -84,6 +83,9 @@ def _v_sum(P: VPolytope, Q: VPolytope) -> VPolytope:
     d = P.ambient_dim
     if P.vertices.shape[0] == 0 or Q.vertices.shape[0] == 0:
         return VPolytope(np.zeros((0, d)))
+    # a sum v + w is extreme only if v and w are: prune the operands first, so that
+    # the pairwise sums (and the LPs that prune them) stay few
+    P, Q = P.minimal(), Q.minimal()
     sums = (P.vertices[:, None, :] + Q.vertices[None, :, :]).reshape(-1, d)
     rays = np.concatenate((P.rays, Q.rays))
     lines = np.concatenate((P.lines, Q.lines))
