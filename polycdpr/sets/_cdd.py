@@ -78,7 +78,7 @@ def h_to_v(
     En, en = En[enz], en[enz]
     # A point of the set, as deep inside as possible (capped so that unbounded sets
     # still give one).
-    cap = max(_lp._scale(bn, en), 1.0)
+    cap = _lp._scale(bn, en) or 1.0
     ball = _lp.chebyshev_ball(An, bn, En, en, r_max=cap)
     if ball.status == "infeasible":
         return empty
@@ -108,7 +108,11 @@ def h_to_v(
     lines_mask[_lin(gen.lin_set)] = True
     point_mask = G[:, 0] > 0.5
     if not point_mask.any():
-        raise NumericalError("cdd returned generators without any point for a non-empty set")
+        # cdd reads a homogeneous system (every offset 0: a cone with apex x0) as a cone
+        # and lists no point; the apex x0 is in the set.
+        G = np.vstack([np.hstack([[1.0], np.zeros(d)]), G])
+        lines_mask = np.concatenate([[False], lines_mask])
+        point_mask = np.concatenate([[True], point_mask])
     V = x0 + s * G[point_mask, 1:] / G[point_mask, :1]
     R = _unit_rows(G[~point_mask & ~lines_mask, 1:])
     L = _unit_rows(G[~point_mask & lines_mask, 1:])

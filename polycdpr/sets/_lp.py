@@ -274,7 +274,8 @@ def implicit_equalities(
     An, bn, nz = _normalise(A, _as1d(b))
     Ae, be = _as2d(Aeq, n), _as1d(beq)
     rt = tolerance.lp_rtol(tol)
-    scale = _scale(bn, be)
+    # a homogeneous system (all offsets 0) is a cone: t* is 0 or hits the cap of 1
+    scale = _scale(bn, be) or 1.0
     eps = rt * scale
     if np.any(~nz & (bn < -eps)):
         return None
@@ -289,7 +290,7 @@ def implicit_equalities(
             np.hstack([An[K], np.zeros((K.size, 1))]),
             np.hstack([np.zeros((1, n)), np.ones((1, 1))]),
         ])
-        bub = np.concatenate([bn[S], bn[K], [max(scale, 1.0)]])
+        bub = np.concatenate([bn[S], bn[K], [scale]])
         E = np.vstack([Ae, An[implicit]])
         e = np.concatenate([be, bn[implicit]])
         c = np.zeros(n + 1)
@@ -349,7 +350,7 @@ def redundant_rows(
     n = A.shape[1]
     An, bn, nz = _normalise(A, _as1d(b))
     Ae, be = _as2d(Aeq, n), _as1d(beq)
-    scale = max(_scale(bn, be), 1.0)
+    scale = (_scale(bn, be) or 1.0)
     eps = tolerance.lp_rtol(tol) * scale
     keep = nz | (bn < 0)
     for i in np.flatnonzero(nz):

@@ -110,7 +110,7 @@ class HPolytope(ConvexSet):
         """
         if self._empty is None:
             An, bn, _ = _lp._normalise(self._A, self._b)
-            cap = max(_lp._scale(bn, self._beq), 1.0)
+            cap = _lp._scale(bn, self._beq) or 1.0
             res = _lp.chebyshev_ball(An, bn, self._Aeq, self._beq, r_max=cap)
             self._empty = res.status == "infeasible"
         return self._empty
@@ -365,7 +365,7 @@ class HPolytope(ConvexSet):
         if res.status == "optimal":
             return res.x[:-1].copy(), max(float(res.x[-1]), 0.0)
         if res.status == "unbounded":
-            cap = max(_lp._scale(P.b, P.beq), 1.0)
+            cap = _lp._scale(P.b, P.beq) or 1.0
             res = _lp.chebyshev_ball(P.A, P.b, P.Aeq, P.beq, r_max=cap)
             if res.status == "optimal":
                 return res.x[:-1].copy(), float(np.inf)
@@ -421,7 +421,8 @@ def _unit_or_flag(A: Array, b: Array, *, equality: bool) -> tuple[Array, Array]:
     nz = nrm > 0
     An, bn = A[nz] / nrm[nz, None], b[nz] / nrm[nz]
     zb = b[~nz]
-    scale = max(_lp._scale(bn), 1.0) * tolerance.rtol()
+    # zero rows are judged against the other rows' scale (exactly when there are none)
+    scale = _lp._scale(bn) * tolerance.rtol()
     bad = np.abs(zb) > scale if equality else zb < -scale
     if bad.any():
         An = np.vstack([An, np.zeros((1, d))])
@@ -441,8 +442,6 @@ def _satisfies(A: Array, b: Array, Aeq: Array, beq: Array, X: Array, rt: float) 
         d = np.where(nz, nrm, 1.0)
         r = (X @ (M / d[:, None]).T) - (v / d)  # (N, m)
         thr = rt * np.maximum(np.maximum(np.abs(v / d)[None, :], xn[:, None]), tolerance.TINY)
-        # zero rows: 0 <= b (or 0 = b) compared against |b| and 1
-        thr = np.where(nz[None, :], thr, rt)
         good = np.abs(r) <= thr if eq else r <= thr
         ok &= good.all(axis=1)
     return ok

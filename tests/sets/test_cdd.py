@@ -1,0 +1,171 @@
+"""Tests of the cdd wrapper: conditioning, lin_set both ways, verification."""
+
+from __future__ import annotations
+
+import itertools
+from types import SimpleNamespace
+
+import cdd
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+from polycdpr.errors import NumericalError
+from polycdpr.sets import _cdd
+
+Z3 = np.zeros((0, 3))
+
+
+def _same_rows(X: np.ndarray, Y: np.ndarray, atol: float) -> bool:
+    if X.shape != Y.shape:
+        return False
+    dist = np.linalg.norm(X[:, None, :] - Y[None, :, :], axis=2)
+    return bool((dist.min(axis=1) <= atol).all() and (dist.min(axis=0) <= atol).all())
+
+
+def _hull_facets(P: np.ndarray) -> np.ndarray:
+    """Distinct facet planes [a, b] (unit a) of scipy's (simplicial) hull."""
+    eq = ConvexHull(P).equations  # a x + c <= 0
+    planes = np.hstack([eq[:, :-1], -eq[:, -1:]])
+    out: list[np.ndarray] = []
+    for p in planes:
+        if not any(np.allclose(p, q, atol=1e-8) for q in out):
+            out.append(p)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_h_to_v_matches_scipy_halfspace_intersection(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    d = 3
+    A = rng.standard_normal((12, d))
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    A = np.vstack([A, np.eye(d), -np.eye(d)])
+    c = rng.standard_normal(d)  # an interior point away from the origin
+    b = A @ c + rng.uniform(0.5, 1.5, A.shape[0])
+    V, R, L = _cdd.h_to_v(A, b, Z3, np.zeros(0))
+    hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), c)
+    ref = ConvexHull(hs.intersections)
+    ref_v = hs.intersections[ref.vertices]
+    assert R.shape == (0, d) and L.shape == (0, d)
+    assert _same_rows(V, ref_v, 1e-7)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_v_to_h_matches_scipy_convex_hull(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    P = rng.standard_normal((25, 3)) * 10 + 50  # away from the origin, not unit size
+    A, b, Aeq, _ = _cdd.v_to_h(P, Z3, Z3)
+    assert Aeq.shape == (0, 3)
+    ref = _hull_facets(P)
+    assert _same_rows(np.hstack([A, b[:, None]]), ref, 1e-7)
+
+
+def test_square_in_plane_keeps_equality() -> None:
+    """lin_set trap: the square in z = 0 must not become a slab or half-space."""
+    sq = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]])
+    A, _, Aeq, beq = _cdd.v_to_h(sq, Z3, Z3)
+    assert Aeq.shape == (1, 3)
+    np.testing.assert_allclose(np.abs(Aeq[0]), [0, 0, 1], atol=1e-12)
+    assert A.shape == (4, 3)
+    x = np.array([0.5, 0.5, 5.0])
+    assert abs(Aeq @ x - beq)[0] > 1
+
+
+def test_h_equalities_go_to_cdd_lin_set() -> None:
+    A = np.vstack([np.eye(3), -np.eye(3)])
+    V, R, L = _cdd.h_to_v(A, np.ones(6), np.array([[1.0, 1.0, 1.0]]), np.array([0.0]))
+    # the hexagon x + y + z = 0 inside the cube
+    assert V.shape == (6, 3) and R.shape[0] == 0 and L.shape[0] == 0
+    np.testing.assert_allclose(V.sum(axis=1), 0, atol=1e-12)
+
+
+def test_unbounded_h_gives_rays_and_lines() -> None:
+    # the half-space x <= 1 in R^3: one point, one ray, two lines
+    V, R, L = _cdd.h_to_v(np.array([[2.0, 0, 0]]), np.array([2.0]), Z3, np.zeros(0))
+    assert V.shape == (1, 3) and V[0, 0] <= 1 + 1e-12
+    assert R.shape == (1, 3) and R[0, 0] < 0
+    assert L.shape == (2, 3)
+    np.testing.assert_allclose(L[:, 0], 0, atol=1e-12)
+    # the line x + y = 0 in R^2 (no inequality): the whole line
+    V, R, L = _cdd.h_to_v(np.zeros((0, 2)), np.zeros(0), np.array([[1.0, 1.0]]), np.array([2.0]))
+    assert V.shape == (1, 2) and V.sum() == pytest.approx(2.0)
+    assert L.shape == (1, 2) and R.shape[0] == 0
+
+
+def test_whole_space_and_empty() -> None:
+    V, R, L = _cdd.h_to_v(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0))
+    assert V.shape == (1, 2) and L.shape == (2, 2)
+    A = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    V, R, L = _cdd.h_to_v(A, np.array([0.0, -1.0]), np.zeros((0, 2)), np.zeros(0))
+    assert V.shape == (0, 2) and R.shape == (0, 2) and L.shape == (0, 2)
+    V, _, _ = _cdd.h_to_v(np.zeros((1, 2)), np.array([-1.0]), np.zeros((0, 2)), np.zeros(0))
+    assert V.shape == (0, 2)
+
+
+def test_v_to_h_with_rays_and_lines() -> None:
+    A, b, Aeq, _ = _cdd.v_to_h(np.array([[1.0, 2.0, 3.0]]), np.array([[1.0, 0, 0]]),
+                                 np.array([[0, 1.0, 0]]))
+    # {x >= 1, z = 3}
+    assert A.shape == (1, 3) and Aeq.shape == (1, 3)
+    np.testing.assert_allclose(A[0], [-1.0, 0.0, 0.0], atol=1e-12)
+    assert (A @ np.array([1.0, 0, 3]) - b)[0] == pytest.approx(0, abs=1e-12)
+
+
+def test_tension_scale_keeps_all_facets() -> None:
+    """DESIGN trap: tensions in [0, 1000]^8 mapped by a 6x8 matrix must keep all facets."""
+    rng = np.random.default_rng(7)
+    W = rng.standard_normal((6, 8))
+    S = np.array(list(itertools.product([0.0, 1.0], repeat=8)))
+    counts = {}
+    for scale in (1.0, 1000.0):
+        A, _, Aeq, _ = _cdd.v_to_h(S * scale @ W.T, np.zeros((0, 6)), np.zeros((0, 6)))
+        assert Aeq.shape[0] == 0
+        counts[scale] = A.shape[0]
+    # a zonotope of 8 generators in general position in R^6 has 2*C(8, 5) = 112 facets
+    assert counts[1.0] == counts[1000.0] == 112
+
+
+def test_verification_catches_a_corrupt_facet(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = cdd.copy_inequalities
+
+    def corrupt(poly: object) -> object:
+        out = real(poly)
+        arr = np.array(out.array, dtype=float)
+        arr[0, 0] -= 0.5  # move one facet inward: vertices now violate it
+        return SimpleNamespace(array=arr, lin_set=out.lin_set)
+
+    monkeypatch.setattr(_cdd.cdd, "copy_inequalities", corrupt)
+    cube = np.array(list(itertools.product([-1.0, 1.0], repeat=3)))
+    with pytest.raises(NumericalError):
+        _cdd.v_to_h(cube, Z3, Z3)
+
+
+def test_verification_catches_a_spurious_vertex(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = cdd.copy_generators
+
+    def corrupt(poly: object) -> object:
+        out = real(poly)
+        arr = np.array(out.array, dtype=float)
+        arr[0, 1:] *= 3.0
+        return SimpleNamespace(array=arr, lin_set=out.lin_set)
+
+    monkeypatch.setattr(_cdd.cdd, "copy_generators", corrupt)
+    A = np.vstack([np.eye(3), -np.eye(3)])
+    with pytest.raises(NumericalError):
+        _cdd.h_to_v(A, np.ones(6), Z3, np.zeros(0))
+
+
+def test_verification_catches_a_facet_off_the_set(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = cdd.copy_inequalities
+
+    def loosen(poly: object) -> object:
+        out = real(poly)
+        arr = np.array(out.array, dtype=float)
+        arr[0, 0] += 0.5  # valid but not touching the set: not a facet
+        return SimpleNamespace(array=arr, lin_set=out.lin_set)
+
+    monkeypatch.setattr(_cdd.cdd, "copy_inequalities", loosen)
+    cube = np.array(list(itertools.product([-1.0, 1.0], repeat=3)))
+    with pytest.raises(NumericalError):
+        _cdd.v_to_h(cube, Z3, Z3)
