@@ -129,7 +129,7 @@ def test_tension_scale_keeps_all_facets() -> None:
 def test_verification_catches_a_corrupt_facet(monkeypatch: pytest.MonkeyPatch) -> None:
     real = cdd.copy_inequalities
 
-    def corrupt(poly: object) -> object:
+    def corrupt(poly: cdd.Polyhedron) -> object:
         out = real(poly)
         arr = np.array(out.array, dtype=float)
         arr[0, 0] -= 0.5  # move one facet inward: vertices now violate it
@@ -144,7 +144,7 @@ def test_verification_catches_a_corrupt_facet(monkeypatch: pytest.MonkeyPatch) -
 def test_verification_catches_a_spurious_vertex(monkeypatch: pytest.MonkeyPatch) -> None:
     real = cdd.copy_generators
 
-    def corrupt(poly: object) -> object:
+    def corrupt(poly: cdd.Polyhedron) -> object:
         out = real(poly)
         arr = np.array(out.array, dtype=float)
         arr[0, 1:] *= 3.0
@@ -159,7 +159,7 @@ def test_verification_catches_a_spurious_vertex(monkeypatch: pytest.MonkeyPatch)
 def test_verification_catches_a_facet_off_the_set(monkeypatch: pytest.MonkeyPatch) -> None:
     real = cdd.copy_inequalities
 
-    def loosen(poly: object) -> object:
+    def loosen(poly: cdd.Polyhedron) -> object:
         out = real(poly)
         arr = np.array(out.array, dtype=float)
         arr[0, 0] += 0.5  # valid but not touching the set: not a facet

@@ -129,7 +129,7 @@ def test_support_closed_form() -> None:
 
 def test_square_in_plane_to_h_rejects_point_above() -> None:
     """Peer trap (cdd lin_set): the square in z = 0 must not contain (0.5, 0.5, 5)."""
-    sq = VPolytope([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]])
+    sq = VPolytope(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]))
     H = sq.to_h()
     assert isinstance(H, HPolytope)
     assert not H.contains_points([0.5, 0.5, 5.0])
