@@ -444,3 +444,59 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
         np.zeros(n),
     )
     return res.status == "optimal"
+
+
+def quadprog(
+    P: Array,
+    q: Array,
+    A_ub: Array | None = None,
+    b_ub: Array | None = None,
+    A_eq: Array | None = None,
+    b_eq: Array | None = None,
+) -> LPResult:
+    """Solve the convex QP ``min ½ xᵀ P x + q·x  s.t.  A_ub x <= b_ub, A_eq x = b_eq``.
+
+    ``P`` must be symmetric positive semidefinite (only its upper triangle is read).
+    Returns an :class:`LPResult` (``value`` is the objective at the optimum).
+    Added for :func:`polycdpr.wrench.tension_distribution` (tensions closest to the
+    mid tensions).
+
+    Algorithm
+    ---------
+    Clarabel's interior-point method, which takes the quadratic term natively
+    (Goulart and Chen, 2024).
+
+    Raises
+    ------
+    NumericalError
+        When Clarabel stops with any status other than solved, primal infeasible
+        or dual infeasible (unbounded).
+    """
+    q = np.asarray(q, dtype=float).reshape(-1)
+    n = q.shape[0]
+    Pm = np.asarray(P, dtype=float).reshape(n, n)
+    Au, bu, Ae, be = _as2d(A_ub, n), _as1d(b_ub), _as2d(A_eq, n), _as1d(b_eq)
+    if Au.shape[0] + Ae.shape[0] == 0:
+        Au, bu = np.zeros((1, n)), np.ones(1)
+    A = sp.csc_matrix(np.vstack([Ae, Au]))
+    cones = []
+    if Ae.shape[0]:
+        cones.append(clarabel.ZeroConeT(Ae.shape[0]))
+    if Au.shape[0]:
+        cones.append(clarabel.NonnegativeConeT(Au.shape[0]))
+    solver = clarabel.DefaultSolver(
+        sp.csc_matrix(np.triu(Pm)), q, A, np.concatenate([be, bu]), cones, _settings()
+    )
+    sol = solver.solve()
+    status = _STATUS.get(sol.status)
+    if status is None:
+        raise NumericalError(f"Clarabel did not solve the QP: status {sol.status}")
+    x = np.asarray(sol.x, dtype=float)
+    z = np.asarray(sol.z, dtype=float)
+    if status == "optimal":
+        value = float(0.5 * x @ Pm @ x + q @ x)
+    elif status == "unbounded":
+        value = -np.inf
+    else:
+        value, x = np.inf, np.zeros(n)
+    return LPResult(status, x, value, z[Ae.shape[0]:], z[: Ae.shape[0]])
