@@ -16,7 +16,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError
 from polycdpr.robot.patterns import MotionPattern, get_pattern
-from polycdpr.robot.rotations import as_rotation_matrices, check_rotation_matrices
+from polycdpr.robot.rotations import (
+    as_rotation_matrices,
+    check_rotation_entries,
+    check_rotation_matrices,
+)
 from polycdpr.sets import tolerance
 from polycdpr.sets._checks import as_finite, as_matrix, as_vector
 
@@ -174,6 +178,9 @@ class CableRobot:
         self._b = _readonly(b)
         self._aT = _readonly(np.ascontiguousarray(a.T))
         self._bT = _readonly(np.ascontiguousarray(b.T))
+        if dp == 3:
+            # kron(I3, b): row (i, cable) picks R[i, :] . b_cable out of R's 9 entries
+            self._kron_b = _readonly(np.asarray(np.kron(np.eye(3), b), dtype=np.float64))
         self._velocity_limits = _limits("velocity_limits", velocity_limits, m, nonnegative=False)
         self._tension_limits = _limits("tension_limits", tension_limits, m, nonnegative=True)
         for label, text in (("name", name), ("source", source), ("citation", citation)):
@@ -350,52 +357,126 @@ class CableRobot:
         mat, single = as_rotation_matrices(orientation, "orientation", check=False)
         return None if single else int(mat.shape[0])
 
-    def _rb(self, rot: Array | None, rows: slice) -> Array:
-        """``R b_i`` component-major: (k, dp, m) or (1, dp, m) for a constant orientation."""
+    # The kernels work on blocks of k poses in a "poses last" layout, e.g. (dp, m, k):
+    # every elementwise operation then runs over contiguous length-k rows instead of
+    # numpy looping over tiny (m, dp) inner dimensions, ``R b`` for a block is one
+    # GEMM, and the block's buffers are allocated once per call and reused (fresh
+    # large arrays cost page faults).  Results are transposed to "poses first" once,
+    # when written to the output (a plain 2-D transpose of (n m, k)).
+    def _run(self, what: str, position: ArrayLike, orientation: Any, tol: float | None) -> Array:
+        P, rot, single = self._poses(position, orientation, tol)
+        N = P.shape[0]
+        n, m, dp = self.n, self.m, self.dp
+        shapes = {
+            "vectors": (N, m, dp),
+            "lengths": (N, m),
+            "units": (N, m, dp),
+            "wrench": (N, n, m),
+            "jacobian": (N, m, n),
+        }
+        out = np.empty(shapes[what])
+        rb_const = None if rot is not None else self._bT[:, :, None]
+        if rot is not None and rot.shape[0] == 1:
+            # a constant orientation: R b once, checked once
+            rb_const = self._rb_block(rot, 1, tol, 0, None)
+        bufs: dict[str, Array] = {}
+        for start in range(0, N, CHUNK):
+            stop = min(start + CHUNK, N)
+            k = stop - start
+            if bufs.get("lv", np.empty((0, 0, 0))).shape[2] != k:
+                bufs = {
+                    "lv": np.empty((dp, m, k)),
+                    "pt": np.empty((dp, k)),
+                    "sq": np.empty((m, k)),
+                    "tmp": np.empty((m, k)),
+                    "rb": np.empty((dp * m, k)),
+                    "rt": np.empty((9 if dp == 3 else 1, k)),
+                    "w": np.empty((n * m, k)),
+                }
+            if rb_const is None:
+                assert rot is not None
+                rb = self._rb_block(rot[start:stop], k, tol, start, bufs)
+            else:
+                rb = rb_const
+            lv = bufs["lv"]
+            pt = bufs["pt"]
+            np.copyto(pt, P[start:stop].T)
+            np.subtract(self._aT[:, :, None], pt[:, None, :], out=lv)
+            lv -= rb
+            if what == "vectors":
+                out[start:stop] = lv.transpose(2, 1, 0)
+                continue
+            sq, tmp = bufs["sq"], bufs["tmp"]
+            np.multiply(lv[0], lv[0], out=sq)
+            for c in range(1, dp):
+                np.multiply(lv[c], lv[c], out=tmp)
+                sq += tmp
+            if what == "lengths":
+                np.sqrt(sq, out=sq)
+                out[start:stop] = sq.T
+                continue
+            thr = float(tolerance.threshold(tolerance.rtol(tol), self._scale))
+            if sq.min() <= thr * thr:
+                i, j = np.unravel_index(np.argmin(sq), sq.shape)
+                raise InvalidInputError(
+                    f"position: cable {int(i) + 1} has zero length at pose {int(j) + start} "
+                    "(the attachment point is on the exit point; its direction is undefined)"
+                )
+            np.sqrt(sq, out=sq)
+            np.divide(1.0, sq, out=sq)
+            if what == "units":
+                lv *= sq
+                out[start:stop] = lv.transpose(2, 1, 0)
+                continue
+            # W poses-last: rows (n, m) for "wrench", (m, n) for "jacobian", so that
+            # the final write is a 2-D transpose; V is the (n, m, k) view either way
+            w = bufs["w"]
+            V = w.reshape(n, m, k) if what == "wrench" else w.reshape(m, n, k).transpose(1, 0, 2)
+            d = V[:dp]
+            np.multiply(lv, sq, out=d)
+            kind = self._pattern.orientation
+            rbk = np.broadcast_to(rb, (dp, m, k))
+            if kind == "angle":
+                # planar moment: z-component of (R b) x d
+                np.multiply(rbk[0], d[1], out=V[2])
+                np.multiply(rbk[1], d[0], out=tmp)
+                V[2] -= tmp
+            elif kind == "rotation":
+                for c, (u, v) in enumerate(((1, 2), (2, 0), (0, 1))):
+                    np.multiply(rbk[u], d[v], out=V[3 + c])
+                    np.multiply(rbk[v], d[u], out=tmp)
+                    V[3 + c] -= tmp
+            dest = out[start:stop].reshape(k, n * m)
+            if what == "wrench":
+                np.copyto(dest, w.T)
+            else:
+                np.negative(w.T, out=dest)
+        return out[0] if single else out
+
+    def _rb_block(
+        self, r: Array, k: int, tol: float | None, offset: int, bufs: dict[str, Array] | None
+    ) -> Array:
+        """``R b_i`` poses-last (dp, m, k) for the orientations ``r`` of a block."""
         bT = self._bT
-        if rot is None:
-            return bT[None]
-        r = rot if rot.shape[0] == 1 else rot[rows]
+        m = bT.shape[1]
+        rb = np.empty((self.dp * m, k)) if bufs is None else bufs["rb"]
+        rb3 = rb.reshape(self.dp, m, k)
         if self._pattern.orientation == "angle":
             c, s = np.cos(r), np.sin(r)
-            out = np.empty((r.shape[0], 2, bT.shape[1]))
-            np.multiply.outer(c, bT[0], out=out[:, 0])
-            out[:, 0] -= np.multiply.outer(s, bT[1])
-            np.multiply.outer(s, bT[0], out=out[:, 1])
-            out[:, 1] += np.multiply.outer(c, bT[1])
-            return out
-        # one GEMM for the whole block: (k*3, 3) @ (3, m)
-        k = r.shape[0]
-        return (np.ascontiguousarray(r).reshape(k * 3, 3) @ bT).reshape(k, 3, bT.shape[1])
-
-    def _block(
-        self, P: Array, rot: Array | None, rows: slice, tol: float | None
-    ) -> tuple[Array, Array]:
-        """Cable vectors component-major (k, dp, m) and ``R b`` for one block of poses."""
-        if rot is not None and rot.ndim == 3 and (rot.shape[0] > 1 or rows.start == 0):
-            block = rot if rot.shape[0] == 1 else rot[rows]
-            check_rotation_matrices(block, "orientation", tol, offset=rows.start or 0)
-        Rb = self._rb(rot, rows)
-        lv = np.subtract(self._aT[None], P[rows, :, None])
-        lv -= Rb
-        return lv, Rb
-
-    def _blocks(self, N: int) -> list[slice]:
-        return [slice(s, min(s + CHUNK, N)) for s in range(0, N, CHUNK)]
-
-    def _inv_lengths(self, lv: Array, tol: float | None, offset: int) -> Array:
-        """``1 / l_i`` (k, m), raising on a zero-length cable."""
-        sq = np.einsum("kdm,kdm->km", lv, lv)
-        thr = float(tolerance.threshold(tolerance.rtol(tol), self._scale))
-        if sq.min() <= thr * thr:
-            k, i = np.unravel_index(np.argmin(sq), sq.shape)
-            raise InvalidInputError(
-                f"position: cable {int(i) + 1} has zero length at pose {int(k) + offset} "
-                "(the attachment point is on the exit point; its direction is undefined)"
-            )
-        np.sqrt(sq, out=sq)
-        np.divide(1.0, sq, out=sq)
-        return sq
+            bx, by = bT[0][:, None], bT[1][:, None]
+            np.multiply(bx, c, out=rb3[0])
+            rb3[0] -= by * s
+            np.multiply(bx, s, out=rb3[1])
+            rb3[1] += by * c
+            return rb3
+        # the 9 entries as contiguous rows (9, k): a transposed copy is far cheaper
+        # than letting BLAS and the check read a strided view
+        rt = np.empty((9, k)) if bufs is None else bufs["rt"]
+        np.copyto(rt, r.reshape(k, 9).T)
+        check_rotation_entries(rt, "orientation", tol, offset=offset)
+        # kron(I3, b) (3m, 9) @ entries (9, k): one GEMM for the block
+        np.matmul(self._kron_b, rt, out=rb)
+        return rb3
 
     # ------------------------------------------------------------------ geometry
     def cable_vectors(
@@ -407,14 +488,10 @@ class CableRobot:
 
         Algorithm
         ---------
-        Eq. (1) of the seed paper, vectorised over poses (one GEMM for ``R b``).
+        Eq. (1) of the seed paper, vectorised over blocks of :data:`CHUNK` poses
+        (one GEMM for ``R b`` per block).
         """
-        P, rot, single = self._poses(position, orientation, tol)
-        out = np.empty((P.shape[0], self.m, self.dp))
-        for rows in self._blocks(P.shape[0]):
-            lv, _ = self._block(P, rot, rows, tol)
-            out[rows] = lv.transpose(0, 2, 1)
-        return out[0] if single else out
+        return self._run("vectors", position, orientation, tol)
 
     def cable_lengths(
         self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
@@ -422,14 +499,9 @@ class CableRobot:
         """Cable lengths ``l_i = ||a_i - p - R b_i||``: (m,) or (N, m).
 
         A zero length is returned as such (it is a valid length); the methods
-        that need a direction raise on it.
+        that need a direction (unit vectors, W, J) raise on it.
         """
-        P, rot, single = self._poses(position, orientation, tol)
-        out = np.empty((P.shape[0], self.m))
-        for rows in self._blocks(P.shape[0]):
-            lv, _ = self._block(P, rot, rows, tol)
-            np.sqrt(np.einsum("kdm,kdm->km", lv, lv), out=out[rows])
-        return out[0] if single else out
+        return self._run("lengths", position, orientation, tol)
 
     def unit_vectors(
         self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
@@ -439,28 +511,7 @@ class CableRobot:
 
         Raises ``InvalidInputError`` naming the pose where a cable has zero length.
         """
-        P, rot, single = self._poses(position, orientation, tol)
-        out = np.empty((P.shape[0], self.m, self.dp))
-        for rows in self._blocks(P.shape[0]):
-            lv, _ = self._block(P, rot, rows, tol)
-            lv *= self._inv_lengths(lv, tol, rows.start)[:, None, :]
-            out[rows] = lv.transpose(0, 2, 1)
-        return out[0] if single else out
-
-    def _wrench_block(self, lv: Array, Rb: Array, out: Array, tol: float | None, off: int) -> None:
-        """Write the wrench matrices of one block, (k, n, m), into ``out``."""
-        dp = self.dp
-        d = out[:, :dp]
-        np.multiply(lv, self._inv_lengths(lv, tol, off)[:, None, :], out=d)
-        kind = self._pattern.orientation
-        if kind == "angle":
-            # planar moment: z-component of (R b) x d
-            np.multiply(Rb[:, 0], d[:, 1], out=out[:, 2])
-            out[:, 2] -= Rb[:, 1] * d[:, 0]
-        elif kind == "rotation":
-            for c, (u, v) in enumerate(((1, 2), (2, 0), (0, 1))):
-                np.multiply(Rb[:, u], d[:, v], out=out[:, 3 + c])
-                out[:, 3 + c] -= Rb[:, v] * d[:, u]
+        return self._run("units", position, orientation, tol)
 
     def wrench_matrix(
         self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
@@ -471,17 +522,15 @@ class CableRobot:
         (1R2T) or ``d_i`` (2T, 3T).  ``W τ`` is the wrench (force, moment about
         the platform origin, base frame) the cables apply for tensions ``τ``.
 
+        Raises ``InvalidInputError`` naming the pose where a cable has zero length,
+        or where an orientation is not a rotation (``tol`` applies to that check).
+
         Algorithm
         ---------
         Eq. (1), (2), (4) of the seed paper in closed form, vectorised over
         blocks of :data:`CHUNK` poses so that the temporaries stay in cache.
         """
-        P, rot, single = self._poses(position, orientation, tol)
-        out = np.empty((P.shape[0], self.n, self.m))
-        for rows in self._blocks(P.shape[0]):
-            lv, Rb = self._block(P, rot, rows, tol)
-            self._wrench_block(lv, Rb, out[rows], tol, rows.start)
-        return out[0] if single else out
+        return self._run("wrench", position, orientation, tol)
 
     def jacobian(
         self, position: ArrayLike, orientation: Any = None, *, tol: float | None = None
@@ -493,18 +542,10 @@ class CableRobot:
         Algorithm
         ---------
         Kineto-static duality, eq. (6) of the seed paper: each block's wrench
-        matrices are computed in cache and written transposed and negated.
+        matrices are computed in cache (poses last) and written transposed and
+        negated.
         """
-        P, rot, single = self._poses(position, orientation, tol)
-        N = P.shape[0]
-        out = np.empty((N, self.m, self.n))
-        buf = np.empty((min(N, CHUNK), self.n, self.m))
-        for rows in self._blocks(N):
-            k = rows.stop - rows.start
-            lv, Rb = self._block(P, rot, rows, tol)
-            self._wrench_block(lv, Rb, buf[:k], tol, rows.start)
-            np.negative(buf[:k].transpose(0, 2, 1), out=out[rows])
-        return out[0] if single else out
+        return self._run("jacobian", position, orientation, tol)
 
     def gravity_wrench(
         self, position: ArrayLike | None = None, orientation: Any = None, *, g: float = 9.81

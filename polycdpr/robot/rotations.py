@@ -28,6 +28,7 @@ from polycdpr.sets._checks import as_finite
 
 __all__ = [
     "as_rotation_matrices",
+    "check_rotation_entries",
     "check_rotation_matrices",
     "random_rotations",
     "rotation_2d",
@@ -203,11 +204,21 @@ def check_rotation_matrices(
     The six distinct entries of ``R^T R`` and the triple product
     ``c0 · (c1 × c2)`` (= det R) in closed form, vectorised over the batch.
     """
+    check_rotation_entries(np.ascontiguousarray(R.reshape(-1, 9).T), name, tol, offset)
+
+
+def check_rotation_entries(
+    rt: NDArray[np.float64], name: str = "orientation", tol: float | None = None, offset: int = 0
+) -> None:
+    """:func:`check_rotation_matrices` on the entries of a batch laid out as
+    rows, ``rt[3 * i + j] = R[:, i, j]`` (shape (9, N)), the layout the robot
+    kernels already hold (every operation then runs over contiguous rows)."""
     t = float(tolerance.threshold(tolerance.rtol(tol), 1.0))
-    c0, c1, c2 = R[:, :, 0], R[:, :, 1], R[:, :, 2]
+    # columns of R: c_j = (rt[j], rt[3 + j], rt[6 + j])
+    c0, c1, c2 = rt[0::3], rt[1::3], rt[2::3]
 
     def dot(u: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
-        return u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1] + u[:, 2] * v[:, 2]
+        return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
 
     err = np.abs(dot(c0, c0) - 1.0)
     np.maximum(err, np.abs(dot(c1, c1) - 1.0), out=err)
@@ -224,9 +235,9 @@ def check_rotation_matrices(
             "scipy.spatial.transform.Rotation.from_matrix)"
         )
     det = (
-        c0[:, 0] * (c1[:, 1] * c2[:, 2] - c1[:, 2] * c2[:, 1])
-        + c0[:, 1] * (c1[:, 2] * c2[:, 0] - c1[:, 0] * c2[:, 2])
-        + c0[:, 2] * (c1[:, 0] * c2[:, 1] - c1[:, 1] * c2[:, 0])
+        c0[0] * (c1[1] * c2[2] - c1[2] * c2[1])
+        + c0[1] * (c1[2] * c2[0] - c1[0] * c2[2])
+        + c0[2] * (c1[0] * c2[1] - c1[1] * c2[0])
     )
     bad = np.flatnonzero(det <= 0.0)
     if bad.size:
