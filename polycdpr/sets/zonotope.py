@@ -452,8 +452,36 @@ class BatchedFacets(NamedTuple):
     valid: NDArray[np.bool_]
 
 
-def _batched_primal(Gu: FloatArray, subsets: NDArray[np.intp]) -> FloatArray:
-    return _cross(np.swapaxes(Gu, 1, 2)[:, subsets])  # (N, F, d)
+def _batched_primal(Gu: FloatArray) -> FloatArray:
+    """Raw (unnormalised) normals (N, F, d) by cofactors of the unit generators."""
+    d, k = Gu.shape[1:]
+    return _cross(np.swapaxes(Gu, 1, 2)[:, _combinations(k, d - 1)])
+
+
+def _batched_dual(Gu: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Raw normals (N, F, d), subset volumes (N, F) and a per-pose success mask,
+    through the Gale dual (for d <= k < 2d - 1, where it needs smaller determinants).
+
+    With ``Guᵀ = Q1 R1`` and K an orthonormal basis of ker(Gu), a vector
+    ``v = Guᵀ n`` vanishing on a (d-1)-subset S lies in the row space, so its
+    entries on the q + 1 = k - d + 1 other generators are orthogonal to the
+    rows of K there: v is their generalised cross product (q x q cofactors,
+    explicit for q <= 3), and ``n = R1^{-1} Q1ᵀ v``.
+    """
+    N, d, k = Gu.shape
+    Q, R = np.linalg.qr(np.swapaxes(Gu, 1, 2), mode="complete")
+    Q1, K, R1 = Q[:, :, :d], Q[:, :, d:], R[:, :d, :]
+    diag = np.abs(np.diagonal(R1, axis1=1, axis2=2))
+    ok = diag.min(axis=1) > t * diag.max(axis=1)
+    R1 = np.where(ok[:, None, None], R1, np.eye(d))  # singular poses redone by the primal
+    others = _complements(k, d - 1)  # (F, q + 1)
+    v = _cross(np.swapaxes(K[:, others, :], 2, 3))  # (N, F, q + 1)
+    F = others.shape[0]
+    v_full = np.zeros((N, F, k))
+    v_full[:, np.arange(F)[:, None], others] = v
+    # batched matmuls (BLAS) rather than einsum, which does not use it here
+    raw = (v_full @ Q1) @ np.swapaxes(np.linalg.inv(R1), 1, 2)
+    return raw, np.linalg.norm(v, axis=-1), ok
 
 
 def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> BatchedFacets:
@@ -476,9 +504,13 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
     Hyperplane shifting as in :func:`zonotope_hrep`, without merging or
     deduplication so that every pose has the same ``F = C(k, d-1)`` rows.  The
     normal of each subset is the generalised cross product of its unit
-    generators, computed by explicit cofactors batched over poses and subsets.
-    A pose is full-rank when some subset is independent and no valid normal has
-    a half-width below ``tol * sum_j ||g_j||`` (a flat direction).
+    generators (explicit cofactors batched over poses and subsets).  When
+    ``d <= k < 2d - 1`` (e.g. 6 DOF and 7 or 8 cables) the Gale dual is used
+    instead: one QR per pose gives a kernel basis, and each normal then needs
+    only ``(k-d) x (k-d)`` cofactors; poses where the QR is singular or the
+    result is not finite fall back to the primal formula.  A pose is full-rank
+    when some subset is independent and no valid normal has a half-width below
+    ``tol * sum_j ||g_j||`` (a flat direction).
     """
     G, single = as_batch_of_matrices("generators", generators)
     N, d, k = G.shape
@@ -486,20 +518,29 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
     Gu, norms = _unit_columns(G)
     if d == 1:
         normals = np.ones((N, 1, 1))
-        raw_valid = np.ones((N, 1), dtype=bool)
+        valid = np.ones((N, 1), dtype=bool)
     else:
-        raw = _batched_primal(Gu, _combinations(k, d - 1))
+        if d >= 4 and d <= k < 2 * d - 1:
+            raw, volume, done = _batched_dual(Gu, t)
+            done &= np.all(np.isfinite(raw), axis=(1, 2))
+            redo = np.nonzero(~done)[0]
+            if redo.size:
+                raw[redo] = _batched_primal(Gu[redo])
+                volume[redo] = np.linalg.norm(raw[redo], axis=-1)
+        else:
+            raw = _batched_primal(Gu)
+            volume = np.linalg.norm(raw, axis=-1)
+        valid = volume > t
         length = np.linalg.norm(raw, axis=-1)
-        raw_valid = length > t
-        scale = np.where(raw_valid, length, 1.0)[..., None]
-        normals = np.where(raw_valid[..., None], raw / scale, 0.0)
+        valid &= length > 0.0
+        scale = np.where(valid, length, 1.0)[..., None]
+        normals = np.where(valid[..., None], raw / scale, 0.0)
     half = np.abs(normals @ G).sum(axis=-1)
-    flat = raw_valid & (half <= t * norms.sum(axis=-1)[:, None])
-    full_rank = raw_valid.any(axis=-1) & ~flat.any(axis=-1)
-    out = BatchedFacets(normals, half, full_rank, raw_valid)
+    flat = valid & (half <= t * norms.sum(axis=-1)[:, None])
+    full_rank = valid.any(axis=-1) & ~flat.any(axis=-1)
     if single:
-        return BatchedFacets(out.normals[0], out.half_widths[0], out.full_rank[0], out.valid[0])
-    return out
+        return BatchedFacets(normals[0], half[0], full_rank[0], valid[0])
+    return BatchedFacets(normals, half, full_rank, valid)
 
 
 # ---- the classes --------------------------------------------------------------
