@@ -200,7 +200,7 @@ def grid(
         counts, steps = [None] * dp, [float(s) for s in st]
     else:
         if count is None:
-            raise InvalidInputError("give count (points per axis) or step")
+            raise InvalidInputError("give count or step (points per axis, or their spacing)")
         cn = np.atleast_1d(np.asarray(count))
         if cn.ndim != 1 or cn.shape[0] not in (1, dp):
             raise InvalidInputError(f"count must be an int or have length {dp}, got {count!r}")
