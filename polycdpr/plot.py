@@ -596,13 +596,19 @@ def _grid_field(
     return xs, ys, arr
 
 
-def _frame_outline(axes: Axes, exit_points: ArrayLike | None) -> None:
-    if exit_points is None:
-        return
-    a = as_matrix("exit_points", exit_points, cols=2)
-    axes.plot(a[:, 0], a[:, 1], "ks", ms=5)
-    for i in range(a.shape[0]):
-        axes.annotate(rf"$A_{{{i + 1}}}$", a[i], textcoords="offset points", xytext=(4, 4))
+def _frame_outline(axes: Axes, exit_points: ArrayLike | None, xs: Float, ys: Float) -> None:
+    """Mark the exit points and fit the view to the grid and the exit points."""
+    lo = np.array([xs[0], ys[0]])
+    hi = np.array([xs[-1], ys[-1]])
+    if exit_points is not None:
+        a = as_matrix("exit_points", exit_points, cols=2)
+        axes.plot(a[:, 0], a[:, 1], "ks", ms=5, clip_on=False)
+        for i in range(a.shape[0]):
+            axes.annotate(rf"$A_{{{i + 1}}}$", a[i], textcoords="offset points", xytext=(4, -11))
+        lo, hi = np.minimum(lo, a.min(axis=0)), np.maximum(hi, a.max(axis=0))
+    pad = 0.04 * float((hi - lo).max())
+    axes.set_xlim(lo[0] - pad, hi[0] + pad)
+    axes.set_ylim(lo[1] - pad, hi[1] + pad)
 
 
 def plot_scalar_field(
@@ -646,7 +652,7 @@ def plot_scalar_field(
         axes.get_figure().colorbar(cf, ax=axes, label=label)
     cs = axes.contour(xs, ys, field, levels=lv, colors="k", linewidths=0.6)
     axes.clabel(cs, inline=True, fontsize=7, fmt="%.2f")
-    _frame_outline(axes, exit_points)
+    _frame_outline(axes, exit_points, xs, ys)
     axes.set_aspect("equal", adjustable="box")
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
@@ -740,10 +746,8 @@ def plot_workspace_masks(
                         color=color, alpha=0.3)
             handles.append(Patch(color=color, alpha=0.5, label=f"{key} ({arr.mean():.0%})"))
         ax.legend(handles=handles, loc="upper right", fontsize="small")
-        _frame_outline(ax, exit_points)
+        _frame_outline(ax, exit_points, xs, ys)
         ax.set_aspect("equal", adjustable="box")
-        ax.set_xlim(xs[0], xs[-1])
-        ax.set_ylim(ys[0], ys[-1])
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         if title:
@@ -756,7 +760,7 @@ def plot_workspace_masks(
         ax = fig.add_subplot(rows, cols, k + 1)
         ax.pcolormesh(xs, ys, arr.astype(float), cmap="Greens", vmin=-0.3, vmax=1.0,
                       shading="nearest")
-        _frame_outline(ax, exit_points)
+        _frame_outline(ax, exit_points, xs, ys)
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
