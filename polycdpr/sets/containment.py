@@ -293,19 +293,30 @@ def _nonempty_point(S: ConvexSet) -> Array:
 
 
 def _zonotope_in_h(outer: HPolytope, inner: Zonotope, tol: float | None) -> ContainmentResult:
-    """Z in H, closed form: ``a·c + ||Gᵀa||_1 <= b`` for every row at once."""
-    t = rtol(tol)
-    An, bn = _stacked_rows(outer)
-    if An.shape[0] == 0:
+    """Z in H, closed form: ``a·c + ||Gᵀa||_1 <= b`` for every row at once.
+
+    The hot path of pose sweeps: plain numpy on the unnormalised rows (the
+    slacks, not the matrix, are divided by the row norms).
+    """
+    A, b = outer.A, outer.b
+    if outer.Aeq.shape[0]:
+        A = np.concatenate((A, outer.Aeq, -outer.Aeq))
+        b = np.concatenate((b, outer.beq, -outer.beq))
+    if A.shape[0] == 0:
         return ContainmentResult(True, float("inf"), None, "zonotope-in-H")
+    n = np.sqrt(np.einsum("ij,ij->i", A, A))
+    n[n == 0.0] = 1.0
     c = inner.center
-    AG = An @ inner.generators
-    h = An @ c + np.abs(AG).sum(axis=1)
-    slack = bn - h
+    AG = A @ inner.generators
+    # np.add.reduce: half the call overhead of ndarray.sum on arrays this small
+    h = A @ c + np.add.reduce(np.abs(AG), axis=1)
+    slack = (b - h) / n
     i = int(np.argmin(slack))
     margin = float(slack[i])
-    scale = max(float(np.abs(bn).max()), float(np.abs(h).max()), TINY)
-    if margin >= -t * scale:
+    # the scale is needed only to judge a negative margin
+    if margin >= 0.0 or margin >= -rtol(tol) * max(
+        float(np.abs(b / n).max()), float(np.abs(h / n).max()), TINY
+    ):
         return ContainmentResult(True, margin, None, "zonotope-in-H")
     w = c + inner.generators @ np.sign(AG[i])
     return ContainmentResult(False, margin, w, "zonotope-in-H")
