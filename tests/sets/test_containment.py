@@ -384,3 +384,25 @@ def test_zonotope_in_h_matches_brute_force(seed: int, shift: float, scale: float
     if not res.contained:
         assert in_hull(witness(res), inner_pts)
         assert np.max(A @ witness(res) - b) == pytest.approx(-res.margin, abs=1e-9)
+
+
+# ---- solver failure is an error, never "not contained" ------------------------------------
+
+
+def test_solver_failure_raises_not_false(monkeypatch: pytest.MonkeyPatch) -> None:
+    from polycdpr.errors import NumericalError
+    from polycdpr.sets import _lp
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise NumericalError("solver stopped: max iterations")
+
+    sq = [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]
+    outer = HPolytope(sq, [1.0, 1.0, 1.0, 1.0])
+    inner = HPolytope(sq, [0.5, 0.5, 0.5, 0.5])
+    assert not inner.is_empty()  # decided before the solver breaks
+    monkeypatch.setattr(_lp, "support_values", broken)
+    monkeypatch.setattr(_lp, "hull_distance", broken)
+    with pytest.raises(NumericalError):
+        contains(outer, inner)
+    with pytest.raises(NumericalError):
+        contains(VPolytope([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), VPolytope([[0.1, 0.1]]))
