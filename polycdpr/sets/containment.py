@@ -274,21 +274,6 @@ def _recession_directions(V: VPolytope) -> Array:
     return D[keep] / n[keep, None]
 
 
-def _nonempty_point(S: ConvexSet) -> Array:
-    """Some point of a non-empty set (witness against an empty outer set)."""
-    from polycdpr.sets.hpolytope import HPolytope
-    from polycdpr.sets.vpolytope import VPolytope
-    from polycdpr.sets.zonotope import Zonotope
-
-    if isinstance(S, Zonotope):
-        return np.array(S.center, dtype=float)
-    if isinstance(S, VPolytope):
-        return np.array(S.vertices[0], dtype=float)
-    if isinstance(S, HPolytope):
-        return np.asarray(S.chebyshev_center()[0], dtype=float)
-    return np.asarray(S.to_v().vertices[0], dtype=float)
-
-
 # ---- methods -----------------------------------------------------------------
 
 
