@@ -14,19 +14,27 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 
-import numpy as np
+# one core: keep BLAS from spreading the (small) GEMMs over threads
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from polycdpr.robot import load_robot, model, random_rotations
+import numpy as np  # noqa: E402
+
+from polycdpr.robot import load_robot, model, random_rotations  # noqa: E402
 
 
-def _best_of(fn: object, repeats: int) -> float:
-    best = np.inf
+def _best_of(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """Best wall-clock and best process CPU time over ``repeats`` runs.  On a
+    shared machine the CPU time is the fairer figure (it excludes waiting)."""
+    wall = cpu = np.inf
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()  # type: ignore[operator]
-        best = min(best, time.perf_counter() - t0)
-    return float(best)
+        t0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    return float(wall), float(cpu)
 
 
 def main() -> None:
@@ -57,14 +65,17 @@ def main() -> None:
         saved = model.CHUNK
         for chunk in (256, 512, 1024, 2048, 4096, 8192, 32768, N):
             model.CHUNK = chunk
-            t = _best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
-            print(f"  CHUNK = {chunk:>9,}: {t:.3f} s, {N / t:,.0f} poses/s")
+            t, c = _best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
+            print(f"  CHUNK = {chunk:>9,}: wall {t:.3f} s ({N / t:,.0f} poses/s), "
+                  f"cpu {c:.3f} s ({N / c:,.0f} poses/s)")
         model.CHUNK = saved
 
     J = robot.jacobian(positions, rotations)
-    t_batch = _best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
-    print(f"batched jacobian: {N:,} poses in {t_batch:.3f} s (best of {args.repeats}) "
-          f"-> {N / t_batch:,.0f} poses/s, output {J.shape} float64 (CHUNK = {model.CHUNK})")
+    t_batch, c_batch = _best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
+    print(f"batched jacobian: {N:,} poses, output {J.shape} float64 (CHUNK = {model.CHUNK}), "
+          f"best of {args.repeats}:")
+    print(f"  wall {t_batch:.3f} s -> {N / t_batch:,.0f} poses/s; "
+          f"cpu {c_batch:.3f} s -> {N / c_batch:,.0f} poses/s")
 
     K = min(args.loop_poses, N)
 
@@ -72,11 +83,13 @@ def main() -> None:
         for k in range(K):
             robot.jacobian(positions[k], rotations[k])
 
-    t_loop = _best_of(loop, 1)
+    t_loop, c_loop = _best_of(loop, 1)
     per_pose = t_loop / K
-    print(f"pose-by-pose loop: {K:,} poses in {t_loop:.3f} s -> {1 / per_pose:,.0f} poses/s; "
-          f"extrapolated to {N:,} poses: {per_pose * N:.1f} s")
-    print(f"speed-up of the batched call over the loop: {per_pose * N / t_batch:,.0f}x")
+    print(f"pose-by-pose Python loop: timed on {K:,} poses, {t_loop:.3f} s wall "
+          f"({c_loop:.3f} s cpu) -> {1 / per_pose:,.0f} poses/s;")
+    print(f"  EXTRAPOLATED linearly to {N:,} poses: {per_pose * N:.1f} s wall")
+    print(f"speed-up of the batched call over the loop: {per_pose * N / t_batch:,.0f}x wall, "
+          f"{c_loop / K * N / c_batch:,.0f}x cpu")
     # the loop and the batch must agree (a benchmark of a wrong answer is worthless)
     ref = np.stack([robot.jacobian(positions[k], rotations[k]) for k in range(min(K, 100))])
     err = float(np.abs(ref - J[: ref.shape[0]]).max())

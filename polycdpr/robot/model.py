@@ -104,7 +104,9 @@ class CableRobot:
     orientation is ``None`` for ``2T``/``3T`` (passing one is an error); an
     angle in rad (scalar or (N,)) about z for ``1R2T``; a rotation matrix
     (3, 3), a batch (N, 3, 3) or a :class:`scipy.spatial.transform.Rotation`
-    for ``3R3T`` (``None`` means the identity).  A single orientation with N
+    for ``3R3T``; for both, ``None`` means the reference orientation (angle 0,
+    identity).  Rotation matrices are checked (orthonormal within ``tol``,
+    det = +1).  A single orientation with N
     positions means a constant orientation; otherwise N must agree (no silent
     broadcast).  A single position gives unbatched results, a batch (N, dp)
     gives results with N first.
@@ -289,7 +291,10 @@ class CableRobot:
         are checked later, block by block, while they are in cache.
         """
         dp = self.dp
-        P = np.asarray(position, dtype=np.float64)
+        try:
+            P = np.asarray(position, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"position must be a numeric array: {exc}") from None
         if P.ndim == 1:
             if P.shape[0] != dp:
                 raise InvalidInputError(
@@ -321,7 +326,10 @@ class CableRobot:
         if orientation is None:
             return P, None, single
         if kind == "angle":
-            rot = np.asarray(orientation, dtype=np.float64)
+            try:
+                rot = np.asarray(orientation, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(f"orientation must be an angle: {exc}") from None
             if rot.ndim > 1:
                 raise InvalidInputError(
                     f"orientation must be an angle (scalar) or a batch of angles (N,) for "

@@ -320,6 +320,14 @@ def test_bad_positions_rejected() -> None:
         robot.jacobian(P)
     with pytest.raises(InvalidInputError, match="finite"):
         robot.jacobian([0.0, np.inf, 0.0])
+    with pytest.raises(InvalidInputError, match="numeric"):
+        robot.jacobian(["a", "b", "c"])
+    with pytest.raises(InvalidInputError, match="numeric"):
+        robot.jacobian([[0.0, 0.0, 0.0], [1.0, 2.0]])
+    with pytest.raises(InvalidInputError, match="angle"):
+        load_robot("kntu-planar").jacobian([0.0, 0.0], "north")
+    with pytest.raises(InvalidInputError, match="finite"):
+        load_robot("kntu-planar").jacobian([0.0, 0.0], np.nan)
 
 
 def test_bad_rotations_rejected_with_pose_index(monkeypatch: pytest.MonkeyPatch) -> None:
