@@ -149,6 +149,81 @@ def _cross(M: FloatArray) -> FloatArray:
     return signs * _det(minors)
 
 
+class _LaplacePlan(NamedTuple):
+    """Flat gather indices of the Laplace recursion in :func:`_subset_normals`."""
+
+    first: NDArray[np.intp]  # (r * P_1,) flat indices into Gu of the 1x1 minors
+    levels: tuple[tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]], ...]
+    final: NDArray[np.intp]  # flat indices of the (r-1)-minors "all rows but i", per subset
+
+
+@functools.lru_cache(maxsize=64)
+def _laplace_plan(k: int, r: int) -> _LaplacePlan:
+    combos = _combinations(k, r - 1)
+    prefixes = [sorted({tuple(row[:j]) for row in combos.tolist()}) for j in range(1, r)]
+    position = [{p: i for i, p in enumerate(level)} for level in prefixes]
+    row_sets = [list(itertools.combinations(range(r), j)) for j in range(1, r)]
+    row_position = [{p: i for i, p in enumerate(level)} for level in row_sets]
+    # level j holds W_j of shape (P_j, R_j) flattened: W_j[p, R] = det(Gu[R, prefix p])
+    first = np.array([[rho * k + p[0] for rho in range(r)] for p in prefixes[0]], dtype=np.intp)
+    levels = []
+    for j in range(2, r):
+        n_rows_prev = len(row_sets[j - 2])
+        entry = np.empty((len(prefixes[j - 1]), len(row_sets[j - 1]), j), dtype=np.intp)
+        minor = np.empty_like(entry)
+        for a, p in enumerate(prefixes[j - 1]):
+            parent = position[j - 2][p[:-1]]
+            for b, R in enumerate(row_sets[j - 1]):
+                for t in range(j):
+                    entry[a, b, t] = R[t] * k + p[-1]
+                    minor[a, b, t] = parent * n_rows_prev + row_position[j - 2][R[:t] + R[t + 1 :]]
+        # Laplace expansion along the last column (position j - 1)
+        sign = np.where((np.arange(j) + j - 1) % 2 == 0, 1.0, -1.0)
+        levels.append((_readonly(entry.ravel()), _readonly(minor.ravel()), _readonly(sign)))
+    n_rows_last = len(row_sets[r - 2])
+    final = np.array(
+        [
+            [
+                a * n_rows_last + row_position[r - 2][tuple(x for x in range(r) if x != i)]
+                for i in range(r)
+            ]
+            for a in range(len(prefixes[r - 2]))
+        ],
+        dtype=np.intp,
+    )
+    return _LaplacePlan(_readonly(first.ravel()), tuple(levels), _readonly(final.ravel()))
+
+
+def _subset_normals(Gu: FloatArray) -> FloatArray:
+    """Generalised cross products of every (r-1)-subset of the columns of Gu.
+
+    Gu has shape (..., r, k); the result (..., C(k, r-1), r) follows the order of
+    :func:`_combinations`, row S being orthogonal to the columns in S.
+
+    Algorithm
+    ---------
+    Cofactor expansion, with the minors of all subsets built together by the
+    Laplace recursion along the last column: the minors of a subset's prefix
+    of length j - 1 are shared by all its extensions (the columns of the
+    compound matrices), so no determinant is computed twice.  For r <= 3 the
+    explicit cross product is used.
+    """
+    r, k = Gu.shape[-2:]
+    if r <= 3:
+        return _cross(np.swapaxes(Gu, -1, -2)[..., _combinations(k, r - 1), :])
+    plan = _laplace_plan(k, r)
+    lead = Gu.shape[:-2]
+    flat = Gu.reshape(*lead, r * k)
+    # flat gathers (np.take) are much cheaper than broadcast multi-axis indexing
+    W = np.take(flat, plan.first, axis=-1)
+    for entry, minor, sign in plan.levels:
+        j = sign.size
+        products = np.take(flat, entry, axis=-1) * np.take(W, minor, axis=-1)
+        W = products.reshape(*lead, -1, j) @ sign
+    signs = np.tile(np.where(np.arange(r) % 2 == 0, 1.0, -1.0), plan.final.size // r)
+    return (np.take(W, plan.final, axis=-1) * signs).reshape(*lead, -1, r)
+
+
 def _unit_columns(G: FloatArray) -> tuple[FloatArray, FloatArray]:
     norms = np.linalg.norm(G, axis=-2)
     safe = np.where(norms > 0.0, norms, 1.0)
@@ -181,21 +256,25 @@ def _reduce(G: FloatArray, t: float) -> FloatArray:
         return G
     norms = np.linalg.norm(G, axis=0)
     keep = norms > t * norms.max()
-    G, norms = G[:, keep], norms[keep]
-    k = G.shape[1]
+    if not keep.all():
+        G, norms = G[:, keep], norms[keep]
+        k = G.shape[1]
     if k <= 1:
         return G
     U = G / norms
     C = U.T @ U
-    # The sine of the angle, ||u_i - (u_i·u_j) u_j||, resolves to about 1e-16,
-    # whereas 1 - |cos| would only resolve angles to about 1e-8.
-    near = np.abs(C) > 0.5
+    # Screen pairs by the cosine (a parallel pair has |cos| >= sqrt(1 - t^2), up to
+    # rounding), then decide on the sine ||u_i - (u_i·u_j) u_j||, which resolves
+    # angles to about 1e-16 where 1 - |cos| only resolves them to about 1e-8.
+    screen = math.sqrt(1.0 - min(t, 1.0) ** 2) - 1e-12
+    near = np.abs(C) >= screen
     np.fill_diagonal(near, False)
-    close = np.eye(k, dtype=bool)
     i, j = np.nonzero(near)
-    if i.size:
-        sine = np.linalg.norm(U[:, i] - C[i, j] * U[:, j], axis=0)
-        close[i[sine <= t], j[sine <= t]] = True
+    if i.size == 0:
+        return G
+    sine = np.linalg.norm(U[:, i] - C[i, j] * U[:, j], axis=0)
+    close = np.eye(k, dtype=bool)
+    close[i[sine <= t], j[sine <= t]] = True
     rep = np.argmax(close, axis=0)  # first (smallest) index parallel to each column
     while True:  # collapse chains i ~ j ~ l so that every column points at a fixed point
         nxt = rep[rep]
@@ -263,7 +342,7 @@ def _facets(G: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDArray[np
         return np.ones((1, 1)), np.abs(G).sum(axis=1), np.zeros((1, k), dtype=bool)
     Gu, _ = _unit_columns(G)
     subsets = _combinations(k, r - 1)
-    normals = _cross(Gu.T[subsets])  # (F0, r)
+    normals = _subset_normals(Gu)  # (F0, r)
     length = np.linalg.norm(normals, axis=1)
     ok = length > t  # dependent subsets span no hyperplane
     normals = normals[ok] / length[ok, None]
@@ -452,15 +531,32 @@ class BatchedFacets(NamedTuple):
     valid: NDArray[np.bool_]
 
 
+#: number of float64 intermediates per block of poses in the batched Laplace recursion
+_BLOCK_ELEMENTS = 1 << 21
+
+
 def _batched_primal(Gu: FloatArray) -> FloatArray:
-    """Raw (unnormalised) normals (N, F, d) by cofactors of the unit generators."""
-    d, k = Gu.shape[1:]
-    return _cross(np.swapaxes(Gu, 1, 2)[:, _combinations(k, d - 1)])
+    """Raw (unnormalised) normals (N, F, d) by cofactors of the unit generators.
+
+    Poses go through in blocks so that the intermediates stay near
+    ``_BLOCK_ELEMENTS`` floats (a 6-D, 10-generator pose needs about 30k).
+    """
+    N, d, k = Gu.shape
+    if d <= 3:
+        return _subset_normals(Gu)
+    per_pose = max(sum(entry.size for entry, _, _ in _laplace_plan(k, d).levels), 1)
+    block = max(1, _BLOCK_ELEMENTS // per_pose)
+    if N <= block:
+        return _subset_normals(Gu)
+    out = np.empty((N, math.comb(k, d - 1), d))
+    for start in range(0, N, block):
+        out[start : start + block] = _subset_normals(Gu[start : start + block])
+    return out
 
 
 def _batched_dual(Gu: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """Raw normals (N, F, d), subset volumes (N, F) and a per-pose success mask,
-    through the Gale dual (for d <= k < 2d - 1, where it needs smaller determinants).
+    through the Gale dual (for 4 <= d <= k <= d + 2, where its cofactors are explicit).
 
     With ``Guᵀ = Q1 R1`` and K an orthonormal basis of ker(Gu), a vector
     ``v = Guᵀ n`` vanishing on a (d-1)-subset S lies in the row space, so its
@@ -504,11 +600,14 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
     Hyperplane shifting as in :func:`zonotope_hrep`, without merging or
     deduplication so that every pose has the same ``F = C(k, d-1)`` rows.  The
     normal of each subset is the generalised cross product of its unit
-    generators (explicit cofactors batched over poses and subsets).  When
-    ``d <= k < 2d - 1`` (e.g. 6 DOF and 7 or 8 cables) the Gale dual is used
-    instead: one QR per pose gives a kernel basis, and each normal then needs
-    only ``(k-d) x (k-d)`` cofactors; poses where the QR is singular or the
-    result is not finite fall back to the primal formula.  A pose is full-rank
+    generators (cofactors by the shared Laplace recursion of
+    :func:`zonotope_hrep`, batched over poses and subsets, in blocks of poses
+    to bound memory).  When ``4 <= d <= k <= d + 2`` (e.g. 6 DOF with 6 to 8
+    cables) the Gale dual is used instead: one QR per pose gives an
+    orthonormal basis K of ker(G), and the normal of a subset S is
+    ``R1^{-1} Q1ᵀ v`` with v the (explicit, at most 3-D) cross product of the
+    rows of K off S; poses where the QR is singular or the result is not
+    finite fall back to the primal formula.  A pose is full-rank
     when some subset is independent and no valid normal has a half-width below
     ``tol * sum_j ||g_j||`` (a flat direction).
     """
@@ -520,7 +619,7 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
         normals = np.ones((N, 1, 1))
         valid = np.ones((N, 1), dtype=bool)
     else:
-        if d >= 4 and d <= k < 2 * d - 1:
+        if 4 <= d <= k <= d + 2:
             raw, volume, done = _batched_dual(Gu, t)
             done &= np.all(np.isfinite(raw), axis=(1, 2))
             redo = np.nonzero(~done)[0]

@@ -104,9 +104,7 @@ def test_named_peer_failure_6d_10_generators_all_504_facets_are_true_facets() ->
 
 
 @settings(max_examples=40, deadline=None)
-@given(
-    d=st.integers(2, 5), extra=st.integers(0, 3), seed=st.integers(0, 2**32 - 1)
-)
+@given(d=st.integers(2, 5), extra=st.integers(0, 3), seed=st.integers(0, 2**32 - 1))
 def test_facet_count_in_general_position(d: int, extra: int, seed: int) -> None:
     k = d + extra
     c, G = random_zonotope(seed, d, k)
@@ -506,3 +504,44 @@ def test_bad_query_input() -> None:
         Z.contains_points([0.0, 0.0], tol=-1.0)
     with pytest.raises(InvalidInputError, match="generators"):
         zonotope_facets_batched(np.zeros((2, 2, 2, 2)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    d=st.integers(2, 4),
+    k=st.integers(1, 6),
+    data=st.data(),
+)
+def test_integer_generators_with_coincidences_match_hull(
+    d: int, k: int, data: st.DataObject
+) -> None:
+    # small integer entries make zero, parallel and coplanar generators common
+    entries = data.draw(st.lists(st.integers(-2, 2), min_size=d * k, max_size=d * k))
+    G = np.array(entries, dtype=float).reshape(d, k)
+    c = np.arange(d, dtype=float)
+    P = brute_points(c, G)
+    Z = Zonotope(c, G)
+    r = int(np.linalg.matrix_rank(G))
+    assert Z.dim() == r
+    A, b, Aeq, beq = zonotope_hrep(c, G)
+    assert Aeq.shape == (d - r, d)
+    assert np.all(P @ A.T <= b + 1e-12) and np.allclose(P @ Aeq.T, beq, atol=1e-12)
+    V = Z.vertices
+    if r == d:
+        normals, offsets = hull_facets(P)
+        assert same_rows(np.column_stack([A, b]), np.column_stack([normals, offsets]))
+        assert same_rows(V, hull_vertices(P))
+    else:
+        # compare inside the affine hull, in an orthonormal basis of range(G)
+        U = np.linalg.svd(G)[0][:, :r]
+        Y, W = (P - c) @ U, (V - c) @ U
+        if r == 0:
+            assert V.shape == (1, d) and A.shape[0] == 0
+        else:
+            if r == 1:
+                expected = np.array([[Y.min()], [Y.max()]])
+            else:
+                expected = hull_vertices(Y)
+                assert A.shape[0] == hull_facets(Y)[0].shape[0]
+            assert same_rows(W, expected)
+        np.testing.assert_allclose(V, c + W @ U.T, atol=1e-12)  # on the affine hull
