@@ -142,3 +142,11 @@ def test_geometry_equals_robots_md(title_start: str, name: str) -> None:
     np.testing.assert_array_equal(robot.exit_points, [r[0] for r in rows])
     if len(rows[0]) > 1:
         np.testing.assert_array_equal(robot.attachment_points, [r[1] for r in rows])
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_describe_every_bundled_robot(name: str) -> None:
+    robot = load_robot(name)
+    lines = str(robot).splitlines()
+    assert lines[0].startswith(f"{name}: {robot.motion_pattern} cable robot")
+    assert sum(line.split()[0].isdigit() for line in lines[1:] if line.split()) == robot.m

@@ -416,3 +416,26 @@ def test_describe_lists_cables_limits_and_assumptions() -> None:
     assert "91.058 kg" in text and "[100, 5000]" in text and "assumption" in text
     assert len([line for line in text.splitlines() if line.strip()[:1].isdigit()]) == 8
     assert "cogiro" in repr(load_robot("cogiro"))
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_change_of_base_frame_rotates_the_wrench_matrix(seed: int) -> None:
+    # moving the whole robot and its pose by a rigid motion (Q, c) keeps the lengths
+    # and maps W to blockdiag(Q, Q) W: forces and moments are vectors of the base frame
+    rng = np.random.default_rng(seed)
+    robot = random_robot("3R3T", 6, rng)
+    Q = random_rotations(1, rng)[0]
+    c = rng.uniform(-5, 5, 3)
+    moved = CableRobot(robot.exit_points @ Q.T + c, robot.attachment_points, "3R3T")
+    P = rng.uniform(-0.5, 0.5, (4, 3))
+    R = random_rotations(4, rng)
+    P2, R2 = P @ Q.T + c, np.einsum("ij,kjl->kil", Q, R)
+    np.testing.assert_allclose(
+        moved.cable_lengths(P2, R2), robot.cable_lengths(P, R), rtol=1e-12
+    )
+    B = np.kron(np.eye(2), Q)
+    np.testing.assert_allclose(
+        moved.wrench_matrix(P2, R2), np.einsum("ij,kjl->kil", B, robot.wrench_matrix(P, R)),
+        atol=1e-11,
+    )
