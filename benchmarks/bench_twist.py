@@ -113,15 +113,20 @@ def main() -> None:
     print(f"CoGiRo, identity orientation, {N} positions, RTS box (64 vertices), "
           f"limits ±{LIMIT} m/s, chunks of {args.chunk}")
 
-    t_ours, res = _best_of(
-        lambda: workspace.twist_feasible_workspace(robot, g, rts, acvs, chunk_size=args.chunk),
-        args.repeats,
-    )
+    # ours and (a) alternate, best of each: the machine is shared, so load comes and goes
+    t_ours = t_a = np.inf
+    for _ in range(args.repeats):
+        t, res = _best_of(
+            lambda: workspace.twist_feasible_workspace(robot, g, rts, acvs, chunk_size=args.chunk),
+            1,
+        )
+        t_ours = min(t_ours, t)
+        t, (feas_a, marg_a) = _best_of(lambda: numpy_closed_form(robot, P, args.chunk), 1)
+        t_a = min(t_a, t)
     tracemalloc.start()
     workspace.twist_feasible_workspace(robot, g, rts, acvs, chunk_size=args.chunk)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    t_a, (feas_a, marg_a) = _best_of(lambda: numpy_closed_form(robot, P, args.chunk), args.repeats)
     if not (np.array_equal(feas_a, res.feasible) and np.allclose(marg_a, res.margin, atol=1e-12)):
         raise SystemExit("ours and the numpy closed form disagree")
 

@@ -241,6 +241,13 @@ def _prepare(J: ArrayLike, rts: Any, acvs: Any) -> tuple[Array, bool, _Required,
 # --------------------------------------------------------------------------------------
 
 
+def _box_radius(J3: Array, h: Array) -> Array:
+    """``|J| h`` (N, m): the half-range of each cable velocity over a box of half-widths h."""
+    N, m, n = J3.shape
+    # one GEMV on (N m, n) rather than N small products
+    return np.asarray((np.abs(J3).reshape(N * m, n) @ h).reshape(N, m), dtype=np.float64)
+
+
 def _cable_range(J3: Array, req: _Required) -> tuple[Array, Array]:
     """``(min, max)`` of each cable velocity ``J_i t`` over the RTS, each (N, m).
 
@@ -252,8 +259,10 @@ def _cable_range(J3: Array, req: _Required) -> tuple[Array, Array]:
     """
     if req.kind == "box":
         assert req.c is not None and req.h is not None
+        rad = _box_radius(J3, req.h)
+        if not req.c.any():  # a centred box (the common case): skip J c
+            return np.negative(rad), rad
         mid = J3 @ req.c
-        rad = np.abs(J3) @ req.h
         return mid - rad, mid + rad
     if req.kind == "zonotope":
         assert req.c is not None and req.G is not None
@@ -306,8 +315,55 @@ def _batch_result(
     return BatchFeasibility(margin >= -thr, margin, mask, method)
 
 
+def _rowwise(op: np.ufunc, X: Array) -> Array:
+    """``op.reduce(X, axis=-1)`` for (N, c): column by column when c is small.
+
+    numpy's reduction along a short contiguous last axis is several times slower than
+    c elementwise passes over (N,) columns; the loop runs over constraints, not poses.
+    """
+    if X.shape[-1] == 0 or X.shape[-1] > 32:
+        return np.asarray(op.reduce(X, axis=-1), dtype=np.float64)
+    out = np.array(X[..., 0], dtype=np.float64)
+    for j in range(1, X.shape[-1]):
+        op(out, X[..., j], out=out)
+    return out
+
+
+def _box_batch(lo_v: Array | None, hi_v: Array | None, lim: _Limits, rt: float, method: str,
+               mrcv: Array | None = None) -> BatchFeasibility:
+    """The batched verdict for a box ACVS from the signed cable velocity ranges (N, m).
+
+    The same numbers as :func:`_batch_result` on ``support = [hi_v, -lo_v]``, without
+    its (N, 2m) temporaries: this is the hot path of workspace sweeps.  ``mrcv``
+    (``max(-lo_v, hi_v)``) may be passed when the caller has it already; with symmetric
+    limits the ranges themselves are then not read (they may be None).
+    """
+    assert lim.box is not None
+    lo, hi = lim.box
+    if mrcv is None:
+        assert lo_v is not None and hi_v is not None
+        mrcv = np.maximum(-lo_v, hi_v)
+    # max |support| over the rows is the largest MRCV (lo_v <= hi_v)
+    dmax = float(np.abs(lim.d).max(initial=0.0))
+    thr = rt * np.maximum(_rowwise(np.maximum, mrcv), max(dmax, tolerance.TINY))
+    if np.array_equal(lo, -hi):
+        # symmetric limits: min(hi - hi_v, lo_v - lo) = hi - max(hi_v, -lo_v) = hi - MRCV
+        slack = hi - mrcv
+        margin = _rowwise(np.minimum, slack)
+        broken = slack < -thr[:, None]
+    else:
+        assert lo_v is not None and hi_v is not None
+        s_hi = hi - hi_v
+        s_lo = lo_v - lo
+        margin = np.minimum(_rowwise(np.minimum, s_hi), _rowwise(np.minimum, s_lo))
+        broken = (s_hi < -thr[:, None]) | (s_lo < -thr[:, None])
+    return BatchFeasibility(margin >= -thr, margin, broken, method)
+
+
 def _batch(J3: Array, req: _Required, lim: _Limits, rt: float, order: str, method: str
            ) -> BatchFeasibility:
+    if lim.box is not None and order == "cable":
+        return _box_batch(*_cable_range(J3, req), lim, rt, method)
     return _batch_result(_row_support(J3, req, lim, order), lim, rt, method)
 
 

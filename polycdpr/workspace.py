@@ -434,6 +434,8 @@ def twist_feasible_workspace(
     if method == "twist-space":
         treq = _twist._Required("vertices", n, T=req.vertices())
         lim_rows = _twist._Limits(lim.C, lim.d, lim.constraint, lim.limit, lim.n_constraints, m)
+    centred_box = req.kind == "box" and req.c is not None and not req.c.any()
+    symmetric = lim.box is not None and bool(np.array_equal(lim.box[0], -lim.box[1]))
     N = ps.positions.shape[0]
     feasible = np.empty(N, dtype=bool)
     margin = np.empty(N)
@@ -443,14 +445,20 @@ def twist_feasible_workspace(
     for rows in _chunks(N, int(chunk_size)):
         ori = ps.orientation[rows] if ps.batched_orientation else ps.orientation
         J = robot.jacobian(ps.positions[rows], ori)
-        lo_v, hi_v = _twist._cable_range(J, req)
-        np.maximum(-lo_v, hi_v, out=mrcv[rows])
-        if method == "cable-space":
-            support = (
-                np.concatenate([hi_v, -lo_v], axis=-1) if lim.box is not None
-                else _twist._row_support(J, req, lim, "cable")
-            )
-            res = _twist._batch_result(support, lim, rt, method)
+        lo_v: NDArray[np.float64] | None
+        hi_v: NDArray[np.float64] | None
+        if centred_box and symmetric:
+            # the hot path: MRCV = |J| h, and the range (-MRCV, MRCV) is never formed
+            assert req.h is not None
+            lo_v = hi_v = None
+            mrcv[rows] = _twist._box_radius(J, req.h)
+        else:
+            lo_v, hi_v = _twist._cable_range(J, req)
+            np.maximum(-lo_v, hi_v, out=mrcv[rows])
+        if method == "cable-space" and lim.box is not None:
+            res = _twist._box_batch(lo_v, hi_v, lim, rt, method, mrcv[rows])
+        elif method == "cable-space":
+            res = _twist._batch_result(_twist._row_support(J, req, lim, "cable"), lim, rt, method)
         elif method == "twist-space":
             assert treq is not None
             res = _twist._batch(J, treq, lim_rows, rt, "twist", method)
