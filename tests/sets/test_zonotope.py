@@ -545,3 +545,39 @@ def test_integer_generators_with_coincidences_match_hull(
                 assert A.shape[0] == hull_facets(Y)[0].shape[0]
             assert same_rows(W, expected)
         np.testing.assert_allclose(V, c + W @ U.T, atol=1e-12)  # on the affine hull
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    d=st.integers(2, 5),
+    k=st.integers(1, 7),
+    eps=st.sampled_from([1e-15, 1e-12, 1e-10, 1e-7]),
+    data=st.data(),
+)
+def test_nearly_degenerate_generators_keep_every_point(
+    d: int, k: int, eps: float, data: st.DataObject
+) -> None:
+    # integer generators perturbed just off parallel / coplanar / rank-deficient:
+    # whatever the tolerance decides, no point of the set may be excluded
+    entries = data.draw(st.lists(st.integers(-2, 2), min_size=d * k, max_size=d * k))
+    seed = data.draw(st.integers(0, 2**32 - 1))
+    G = np.array(entries, dtype=float).reshape(d, k)
+    G += eps * np.random.default_rng(seed).standard_normal((d, k))
+    c = np.linspace(-1.0, 1.0, d)
+    P = brute_points(c, G)
+    Z = Zonotope(c, G)
+    assert Z.contains_points(P).all()
+    assert Z.contains_points(Z.vertices).all()
+    Dirs = np.random.default_rng(seed + 1).standard_normal((30, d))
+    scale = 1.0 + np.abs(G).sum()
+    assert np.all((Z.vertices @ Dirs.T).max(axis=0) <= Z.support(Dirs) + 1e-12 * scale)
+    # the vertices reach the support function up to the tolerance of the decisions
+    assert np.all((Z.vertices @ Dirs.T).max(axis=0) >= Z.support(Dirs) - 1e-6 * scale)
+
+
+def test_batched_fewer_generators_than_dimensions_is_never_full_rank() -> None:
+    rng = np.random.default_rng(0)
+    for k in (0, 2, 5):
+        out = zonotope_facets_batched(rng.standard_normal((3, 6, k)))
+        assert out.normals.shape == (3, math.comb(k, 5), 6)
+        assert not out.full_rank.any()
