@@ -1,8 +1,9 @@
 """Benchmarks of the polytope core, measured side by side in one run.
 
 Run ``python benchmarks/bench_sets.py`` (about 20 s).  Each line prints the
-best-of-repeats time per call (``timeit``), the ratio to the reference method
-and the target of issue 2:
+best-of-repeats CPU time per call (``timeit`` with ``time.process_time``), the
+ratio to the reference method and the target of issue 2; a missed target is
+followed by a cProfile breakdown of where the time goes:
 
 1. closed-form H-rep of a 6-D zonotope with 8 generators (112 facets) versus
    mapping its 256 sign vertices and converting them with cdd (which, in
@@ -19,9 +20,13 @@ This script is not part of the package, so it may import ``cdd`` directly.
 from __future__ import annotations
 
 import argparse
+import cProfile
 import itertools
+import pstats
+import time
 import timeit
 from collections.abc import Callable
+from pathlib import Path
 
 import cdd
 import numpy as np
@@ -36,22 +41,44 @@ Array = NDArray[np.float64]
 def best_times(
     fns: list[Callable[[], object]], budget: float = 1.0, repeat: int = 7
 ) -> list[float]:
-    """Best time per call of each function, the repeats interleaved.
+    """Best CPU time per call of each function, the repeats interleaved.
 
-    Interleaving keeps a ratio fair on a shared machine: a burst of load hits
-    both sides instead of one.
+    The machine this runs on is shared: CPU time of this process
+    (``time.process_time``) is not inflated by other processes the way wall
+    time is, and interleaving the repeats makes a remaining burst of load
+    (cache, memory bandwidth) hit both sides of a ratio instead of one.
     """
     numbers = []
     for fn in fns:
-        t0 = timeit.default_timer()
+        t0 = time.process_time()
         fn()
-        once = max(timeit.default_timer() - t0, 1e-7)
+        once = max(time.process_time() - t0, 1e-6)
         numbers.append(max(1, int(budget / repeat / once)))
     best = [float("inf")] * len(fns)
     for _ in range(repeat):
         for j, (fn, number) in enumerate(zip(fns, numbers, strict=True)):
-            best[j] = min(best[j], timeit.timeit(fn, number=number) / number)
+            t = timeit.timeit(fn, number=number, timer=time.process_time)
+            best[j] = min(best[j], t / number)
     return best
+
+
+def where_time_goes(fn: Callable[[], object], calls: int = 3, top: int = 6) -> None:
+    """Print the polycdpr functions that take the most CPU time in ``fn`` (cProfile)."""
+    prof = cProfile.Profile(time.process_time)
+    prof.enable()
+    for _ in range(calls):
+        fn()
+    prof.disable()
+    stats = pstats.Stats(prof)
+    rows = [
+        (tt / calls, ct / calls, f"{Path(file).name}:{line}({name})")
+        for (file, line, name), (_, _, tt, ct, _) in stats.stats.items()  # type: ignore[attr-defined]
+        if "polycdpr" in file or file == "~"
+    ]
+    rows.sort(reverse=True)
+    print("  where the time goes (CPU per call; own time, cumulative):")
+    for tt, ct, label in rows[:top]:
+        print(f"    {fmt(tt)} own  {fmt(ct)} cum  {label}")
 
 
 def fmt(seconds: float) -> str:
@@ -94,8 +121,10 @@ def bench_hrep(c: Array, G: Array, budget: float) -> None:
     )
     Ac, _ = cdd_v_to_h(c + signs @ G.T)
     print(f"1. H-rep of a 6-D zonotope with 8 generators ({A.shape[0]} facets in closed form)")
-    row("closed form zonotope_hrep", ours, ref, "256 sign vertices -> cdd", "< 1 ms",
-        ours < 1e-3)
+    ok = ours < 1e-3
+    row("closed form zonotope_hrep", ours, ref, "256 sign vertices -> cdd", "< 1 ms", ok)
+    if not ok:
+        where_time_goes(lambda: zonotope_hrep(c, G), calls=50)
     print(f"  {'Zonotope(c, G).to_h() (fresh)':<34s} {fmt(ours_obj)}")
     print(f"  cdd found {Ac.shape[0]} facets (closed form: {A.shape[0]})")
 
@@ -139,8 +168,11 @@ def bench_containment(c: Array, G: Array, budget: float) -> None:
         budget,
     )
     print(f"2. zonotope (6-D, 8 generators) in H-polytope ({P.A.shape[0]} rows)")
+    ok = ours < 50e-6
     row("contains (closed form), contained", ours, ref, "support LP per facet (Clarabel)",
-        "< 50 µs", ours < 50e-6)
+        "< 50 µs", ok)
+    if not ok:
+        where_time_goes(lambda: contains(P, inner_in), calls=2000)
     print(f"  {'contains, not contained (+witness)':<34s} {fmt(ours_out)}")
 
 
@@ -164,8 +196,11 @@ def bench_h_to_v(c: Array, G: Array, budget: float) -> float:
     ours, ref = best_times([lambda: HPolytope(A, b).to_v(), lambda: cdd_h_to_v(A, b)], budget)
     print(f"3. H-to-V of the same zonotope's H-rep ({A.shape[0]} rows, "
           f"{Vo.shape[0]} vertices; raw cdd: {Vc.shape[0]})")
+    ok = ours <= 1.5 * ref
     row("HPolytope(A, b).to_v() (fresh)", ours, ref, "raw cdd on the same matrix",
-        "within 1.5x of raw cdd", ours <= 1.5 * ref)
+        "within 1.5x of raw cdd", ok)
+    if not ok:
+        where_time_goes(lambda: HPolytope(A, b).to_v())
     return ours / ref
 
 
