@@ -55,69 +55,57 @@ def h_to_v(
     rows normalised to unit norm, the origin moved to the Chebyshev centre
     (an interior point, relative to the equalities), and lengths scaled so that
     the largest offset is 1.  Equalities go to cdd as ``lin_set`` rows; cdd's
-    output ``lin_set`` marks lines.  Every returned vertex is checked against
-    every row, and every ray and line against the recession cone.
+    output ``lin_set`` marks lines.
+
+    Verification: every vertex must satisfy every row, every ray and line the
+    recession cone (soundness); and, converting the answer back with cdd,
+    every facet of ``conv(V) + cone(R) + span(L)`` must be valid for the input
+    (completeness: a missing vertex shows up as a facet that cuts the input).
+    On failure cdd is re-run with other row orders before giving up.
 
     Raises
     ------
     NumericalError
-        When cdd's output violates the input rows beyond ``lp_rtol(tol)``
-        times the set's scale.
+        When no row order gives an answer that verifies within ``lp_rtol(tol)``
+        of the set's scale.
     """
     d = A.shape[1]
     empty = (np.zeros((0, d)), np.zeros((0, d)), np.zeros((0, d)))
     An, bn, nz = _lp._normalise(A, b)
     if np.any(~nz & (bn < 0)):
-        # 0 <= b_i < 0 is false at every point; feasibility LPs below agree but a
-        # zero row would otherwise be silently dropped.
+        # 0 <= b_i < 0 is false at every point; a zero row would otherwise be dropped
         return empty
     An, bn = An[nz], bn[nz]
     En, en, enz = _lp._normalise(Aeq, beq)
     if np.any(~enz & (np.abs(en) > 0)):
         return empty
     En, en = En[enz], en[enz]
-    # A point of the set, as deep inside as possible (capped so that unbounded sets
-    # still give one).
-    cap = _lp._scale(bn, en) or 1.0
-    ball = _lp.chebyshev_ball(An, bn, En, en, r_max=cap)
-    if ball.status == "infeasible":
+    if An.shape[0] + En.shape[0] == 0:
+        return np.zeros((1, d)), np.zeros((0, d)), np.eye(d)  # the whole space
+    # a point of the set, as deep inside as possible (capped so that unbounded sets
+    # still give one)
+    x0 = _interior_point(An, bn, En, en, _lp._scale(bn, en) or 1.0)
+    if x0 is None:
         return empty
-    if ball.status != "optimal":
-        raise NumericalError(f"Chebyshev-centre LP ended {ball.status} with a capped radius")
-    x0 = ball.x[:-1]
     b0 = bn - An @ x0
-    e0 = en - En @ x0
-    s = _lp._scale(b0)
-    if s == 0.0:
-        s = 1.0
-    # rows [b | -A] for b - A y >= 0 in the scaled coordinates y = (x - x0) / s
-    rows = np.vstack([np.hstack([e0[:, None] / s, -En]), np.hstack([b0[:, None] / s, -An])])
-    if rows.shape[0] == 0:
-        # no constraint at all: the whole space
-        return np.zeros((1, d)) + x0, np.zeros((0, d)), np.eye(d)
-    mat = cdd.matrix_from_array(
-        rows,  # type: ignore[arg-type]  # cdd accepts 2-D numpy arrays
-        lin_set=range(En.shape[0]), rep_type=cdd.RepType.INEQUALITY
-    )
-    poly = cdd.polyhedron_from_matrix(mat)
-    gen = cdd.copy_generators(poly)
-    G = np.array(gen.array, dtype=float).reshape(-1, d + 1)
-    if G.shape[0] == 0:
-        return empty
-    lines_mask = np.zeros(G.shape[0], dtype=bool)
-    lines_mask[_lin(gen.lin_set)] = True
-    point_mask = G[:, 0] > 0.5
-    if not point_mask.any():
-        # cdd reads a homogeneous system (every offset 0: a cone with apex x0) as a cone
-        # and lists no point; the apex x0 is in the set.
-        G = np.vstack([np.hstack([[1.0], np.zeros(d)]), G])
-        lines_mask = np.concatenate([[False], lines_mask])
-        point_mask = np.concatenate([[True], point_mask])
-    V = x0 + s * G[point_mask, 1:] / G[point_mask, :1]
-    R = _unit_rows(G[~point_mask & ~lines_mask, 1:])
-    L = _unit_rows(G[~point_mask & lines_mask, 1:])
-    _verify_h_against_v(An, bn, En, en, V, R, L, x0, s, tol, "H-to-V")
-    return V, R, L
+    s = _lp._scale(b0) or 1.0
+    # the problem in the unit coordinates y = (x - x0) / s
+    bs, es = b0 / s, (en - En @ x0) / s
+    eps = tolerance.lp_rtol(tol)
+    failure = "no row order tried"
+    for order in _ORDERS:
+        Y, R, L = _h2v(An, bs, En, es, order)
+        if Y.shape[0] == 0:
+            failure = "cdd found no point of a non-empty set"
+            continue
+        try:
+            _check_generators(An, bs, En, es, Y, R, L, eps, "H-to-V")
+            _check_edges_complete(An, bs, En, Y, R, L, eps)
+        except NumericalError as exc:
+            failure = str(exc)
+            continue
+        return x0 + s * Y, R, L
+    raise NumericalError(f"cdd H-to-V did not verify under any row order: {failure}")
 
 
 def v_to_h(
@@ -134,93 +122,276 @@ def v_to_h(
     scaling lengths so that the farthest vertex is at distance 1; rays and
     lines are normalised.  cdd's output ``lin_set`` marks equalities, which are
     returned as ``Aeq`` (a lower-dimensional set is never widened to a
-    half-space).  Every generator is checked against every output row.
+    half-space).
+
+    Verification: every generator must satisfy every output row and every
+    inequality must touch the set (soundness); and the vertices of the output,
+    computed back by cdd, must be points of the input set (completeness: a
+    dropped facet shows up as a vertex outside the input).  On failure cdd is
+    re-run with other row orders before giving up.
 
     Raises
     ------
     NumericalError
-        When an output row is violated by a generator beyond ``rtol(tol)``
-        times the scale, or is not tight at any vertex (a facet must touch the set).
+        When no row order gives an answer that verifies within ``lp_rtol(tol)``
+        of the set's scale.
     """
-    d = V.shape[1]
     x0 = V.mean(axis=0)
     Y = V - x0
-    s = float(np.linalg.norm(Y, axis=1).max())
-    if s == 0.0:
-        s = 1.0
+    s = float(np.linalg.norm(Y, axis=1).max()) or 1.0
     Y = Y / s
     Rn, Ln = _unit_rows(R), _unit_rows(L)
-    nv, nr = Y.shape[0], Rn.shape[0]
+    eps = tolerance.lp_rtol(tol)
+    failure = "no row order tried"
+    for order in _ORDERS:
+        try:
+            A, b, Aeq, beq = _v2h(Y, Rn, Ln, order)
+            _check_generators(A, b, Aeq, beq, Y, Rn, Ln, eps, "V-to-H", require_tight=True)
+            _check_points_generated(A, b, Aeq, beq, Y, Rn, Ln, eps)
+        except NumericalError as exc:
+            failure = str(exc)
+            continue
+        # A y <= b with y = (x - x0)/s  ->  A x <= s b + A x0 (rows stay unit)
+        return A + 0.0, s * b + A @ x0, Aeq + 0.0, s * beq + Aeq @ x0
+    raise NumericalError(f"cdd V-to-H did not verify under any row order: {failure}")
+
+
+#: cdd's default (lexicographic) order first; the others are tried when it fails
+_ORDERS: tuple[cdd.RowOrderType | None, ...] = (
+    None,
+    cdd.RowOrderType.MAX_INDEX,
+    cdd.RowOrderType.MIN_CUTOFF,
+    cdd.RowOrderType.LEX_MAX,
+)
+
+
+def _h2v(
+    A: Array, b: Array, E: Array, e: Array, order: cdd.RowOrderType | None
+) -> tuple[Array, Array, Array]:
+    """One cdd run, H to V, without conditioning or checks."""
+    d = A.shape[1]
+    rows = np.vstack([np.hstack([e[:, None], -E]), np.hstack([b[:, None], -A])])
+    mat = cdd.matrix_from_array(
+        rows,  # type: ignore[arg-type]  # cdd accepts 2-D numpy arrays
+        lin_set=range(E.shape[0]),
+        rep_type=cdd.RepType.INEQUALITY,
+    )
+    gen = cdd.copy_generators(cdd.polyhedron_from_matrix(mat, row_order=order))
+    G = np.array(gen.array, dtype=float).reshape(-1, d + 1)
+    if G.shape[0] == 0:
+        return np.zeros((0, d)), np.zeros((0, d)), np.zeros((0, d))
+    lines_mask = np.zeros(G.shape[0], dtype=bool)
+    lines_mask[_lin(gen.lin_set)] = True
+    point_mask = G[:, 0] > 0.5
+    if not point_mask.any():
+        # cdd reads a homogeneous system (every offset 0: a cone with apex at the
+        # origin) as a cone and lists no point; the apex is in the set.
+        G = np.vstack([np.hstack([[1.0], np.zeros(d)]), G])
+        lines_mask = np.concatenate([[False], lines_mask])
+        point_mask = np.concatenate([[True], point_mask])
+    Y = G[point_mask, 1:] / G[point_mask, :1]
+    R = _unit_rows(G[~point_mask & ~lines_mask, 1:])
+    L = _unit_rows(G[~point_mask & lines_mask, 1:])
+    return Y, R, L
+
+
+def _v2h(
+    Y: Array, R: Array, L: Array, order: cdd.RowOrderType | None
+) -> tuple[Array, Array, Array, Array]:
+    """One cdd run, V to H, without conditioning or checks; unit rows."""
+    d = Y.shape[1]
+    nv, nr = Y.shape[0], R.shape[0]
     gens = np.vstack([
         np.hstack([np.ones((nv, 1)), Y]),
-        np.hstack([np.zeros((nr, 1)), Rn]),
-        np.hstack([np.zeros((Ln.shape[0], 1)), Ln]),
+        np.hstack([np.zeros((nr, 1)), R]),
+        np.hstack([np.zeros((L.shape[0], 1)), L]),
     ])
     mat = cdd.matrix_from_array(
         gens,  # type: ignore[arg-type]  # cdd accepts 2-D numpy arrays
-        lin_set=range(nv + nr, gens.shape[0]), rep_type=cdd.RepType.GENERATOR
+        lin_set=range(nv + nr, gens.shape[0]),
+        rep_type=cdd.RepType.GENERATOR,
     )
-    poly = cdd.polyhedron_from_matrix(mat)
-    ineq = cdd.copy_inequalities(poly)
+    ineq = cdd.copy_inequalities(cdd.polyhedron_from_matrix(mat, row_order=order))
     H = np.array(ineq.array, dtype=float).reshape(-1, d + 1)
     eq_mask = np.zeros(H.shape[0], dtype=bool)
     eq_mask[_lin(ineq.lin_set)] = True
-    # cdd may return the trivial row 1 >= 0 (the homogenising face); it carries no information
+    # cdd may return the trivial row 1 >= 0 (the homogenising face): no information
     nrm = np.linalg.norm(H[:, 1:], axis=1)
     trivial = nrm == 0.0
     if np.any(trivial & ((H[:, 0] < 0) | eq_mask)):
         raise NumericalError("cdd returned an infeasible constant row for a non-empty V-polytope")
-    H = H[~trivial]
-    eq_mask = eq_mask[~trivial]
-    nrm = nrm[~trivial]
-    # b - A y >= 0 with y = (x - x0)/s  ->  A x <= s b + A x0 ; then unit rows
-    Aall = -H[:, 1:] / nrm[:, None]
-    ball = s * H[:, 0] / nrm + Aall @ x0
-    A, b = Aall[~eq_mask], ball[~eq_mask]
-    Aeq, beq = Aall[eq_mask], ball[eq_mask]
-    _verify_h_against_v(A, b, Aeq, beq, V, Rn, Ln, x0, s, tol, "V-to-H", require_tight=True)
-    return A, b, Aeq, beq
+    H, eq_mask, nrm = H[~trivial], eq_mask[~trivial], nrm[~trivial]
+    # cdd's rows read b - A y >= 0
+    A = -H[:, 1:] / nrm[:, None]
+    b = H[:, 0] / nrm
+    return A[~eq_mask], b[~eq_mask], A[eq_mask], b[eq_mask]
 
 
-def _verify_h_against_v(
+def _check_edges_complete(
+    A: Array, b: Array, E: Array, Y: Array, R: Array, L: Array, eps: float
+) -> None:
+    """Every edge leaving a found vertex ends at a found vertex or is a found ray.
+
+    If a vertex w of the set were missing, the set's graph being connected,
+    some found vertex u would have w as a neighbour; the edge direction ``w - u``
+    is an extreme ray of the tangent cone ``{y : A_T(u) y <= 0, E y = 0}`` at u
+    (T(u) the rows tight at u) and is parallel to no ``v - u`` for a found v and
+    to no ray.  So checking, at every found vertex, that each extreme ray of its
+    tangent cone (by cdd, on a handful of rows) points at a found vertex or along
+    a found ray proves that no vertex is missing, at a fraction of the cost of
+    converting the answer back.  Directions are compared modulo the lineality
+    space ``span(L)``.
+    """
+    d = Y.shape[1]
+    if L.shape[0]:
+        _, sv, Vt = np.linalg.svd(L, full_matrices=False)
+        Q = Vt[sv > eps * sv[0]]
+    else:
+        Q = np.zeros((0, d))
+
+    def proj(X: Array) -> Array:
+        return X - (X @ Q.T) @ Q if Q.shape[0] else X
+
+    def unit(X: Array) -> tuple[Array, NDArray[np.bool_]]:
+        n = np.linalg.norm(X, axis=1)
+        ok = n > eps
+        return X / np.where(ok, n, 1.0)[:, None], ok
+
+    Rp, rok = unit(proj(R))
+    Rp = Rp[rok]
+    tight = (b[:, None] - A @ Y.T) <= eps  # (m, n)
+    Yp = proj(Y)
+    zero_e = np.zeros(E.shape[0])
+    close = np.sqrt(eps)
+    for u in range(Y.shape[0]):
+        rows = A[tight[:, u]]
+        _, Rc, Lc = _h2v(rows, np.zeros(rows.shape[0]), E, zero_e, None)
+        if Lc.shape[0] > Q.shape[0]:
+            raise NumericalError("cdd H-to-V: a returned point is not on a minimal face")
+        rays, ok = unit(proj(Rc))
+        rays = rays[ok]
+        if rays.shape[0] == 0:
+            continue
+        dirs, dok = unit(Yp - Yp[u])
+        cand = np.vstack([dirs[dok], Rp])
+        if cand.shape[0] == 0:
+            raise NumericalError("cdd H-to-V: an edge leaves a vertex towards no found vertex")
+        gap = 2.0 - 2.0 * (rays @ cand.T).max(axis=1)  # squared distance of unit vectors
+        if gap.max() > close * close:
+            raise NumericalError(
+                "cdd H-to-V: an edge leaves a vertex towards no found vertex or ray "
+                "(a vertex was dropped)"
+            )
+
+
+def _check_rows_valid(
+    Ah: Array, bh: Array, Eh: Array, eh: Array,
+    A: Array, b: Array, E: Array, e: Array, eps: float,
+) -> None:
+    """Every row of (Ah, bh, Eh, eh) holds on all of {A y <= b, E y = e} (support LPs)."""
+    D = np.vstack([Ah, Eh, -Eh])
+    if D.shape[0] == 0:
+        return
+    h, _ = _lp.support_values(D, A, b, E, e)
+    rhs = np.concatenate([bh, eh, -eh])
+    if np.any(h > rhs + eps * np.maximum(1.0, np.abs(rhs))):
+        raise NumericalError("the vertices miss part of the set (a hull facet cuts the input)")
+
+
+def _check_points_generated(
+    A: Array, b: Array, E: Array, e: Array, Y: Array, R: Array, L: Array, eps: float
+) -> None:
+    """The generators of {A y <= b, E y = e} (by cdd) lie in conv(Y) + cone(R) + span(L)."""
+    Y2, R2, L2 = _h2v(A, b, E, e, None)
+    if Y2.shape[0] == 0:
+        raise NumericalError("the H-representation found for a non-empty set is empty")
+    if L.shape[0] == 0 and R.shape[0] == 0:
+        if L2.shape[0] or R2.shape[0]:
+            raise NumericalError("the H-representation of a bounded set is unbounded")
+        dist = np.sqrt(np.maximum(
+            (Y2**2).sum(1)[:, None] + (Y**2).sum(1)[None, :] - 2.0 * Y2 @ Y.T, 0.0
+        )).min(axis=1)
+        far = float(dist.max())
+    else:
+        far = float(_lp.hull_distance(Y2, Y, R, L).max())
+        origin = np.zeros((1, Y.shape[1]))
+        RL2 = np.vstack([R2, L2, -L2])
+        if RL2.shape[0]:
+            far = max(far, float(_lp.hull_distance(RL2, origin, R, L).max()))
+    if far > eps:
+        raise NumericalError(
+            f"the H-representation is larger than the set (a vertex {far:.3g} outside): "
+            "a facet was dropped"
+        )
+
+
+def _interior_point(A: Array, b: Array, E: Array, e: Array, cap: float) -> Array | None:
+    """The Chebyshev centre (radius capped at ``cap``), or None when the set is empty.
+
+    cdd's own simplex solves this small LP in microseconds; only if it does not
+    find a point is the answer (e.g. infeasibility) settled by Clarabel.
+    The point serves conditioning only, so simplex accuracy suffices.
+    """
+    d = A.shape[1]
+    rows = np.vstack([
+        np.hstack([e[:, None], -E, np.zeros((E.shape[0], 1))]),
+        np.hstack([b[:, None], -A, -np.ones((A.shape[0], 1))]),
+        np.hstack([[[cap]], np.zeros((1, d)), [[-1.0]]]),
+    ])
+    obj = np.zeros(d + 2)
+    obj[-1] = 1.0
+    mat = cdd.matrix_from_array(
+        rows,  # type: ignore[arg-type]  # cdd accepts 2-D numpy arrays
+        lin_set=range(E.shape[0]),
+        rep_type=cdd.RepType.INEQUALITY,
+        obj_type=cdd.LPObjType.MAX,
+        obj_func=obj,  # type: ignore[arg-type]
+    )
+    lp = cdd.linprog_from_matrix(mat)
+    cdd.linprog_solve(lp)
+    # r is free here: r < 0 means that no point is found (empty, or cdd's doubt)
+    if lp.status == cdd.LPStatusType.OPTIMAL and lp.primal_solution[d] >= 0.0:
+        return np.array(lp.primal_solution[:d], dtype=float)
+    ball = _lp.chebyshev_ball(A, b, E, e, r_max=cap)
+    if ball.status == "infeasible":
+        return None
+    if ball.status != "optimal":
+        raise NumericalError(f"Chebyshev-centre LP ended {ball.status} with a capped radius")
+    return ball.x[:-1]
+
+
+def _check_generators(
     A: Array,
     b: Array,
-    Aeq: Array,
-    beq: Array,
-    V: Array,
+    E: Array,
+    e: Array,
+    Y: Array,
     R: Array,
     L: Array,
-    x0: Array,
-    s: float,
-    tol: float | None,
+    eps: float,
     what: str,
     *,
     require_tight: bool = False,
 ) -> None:
     """Raise NumericalError unless the unit-row H-rep holds on every generator.
 
-    Residuals are measured about ``x0`` and relative to the set's scale ``s``.
+    Works in the unit coordinates (the set's scale is 1), so ``eps`` is relative.
     """
-    eps = tolerance.lp_rtol(tol) * s
-    b0 = b - A @ x0
-    e0 = beq - Aeq @ x0
-    Y = V - x0
     if A.shape[0]:
-        slack = b0[:, None] - A @ Y.T  # (m, nv)
+        slack = b[:, None] - A @ Y.T  # (m, nv)
         if slack.size and slack.min() < -eps:
             raise NumericalError(
-                f"cdd {what}: a vertex violates an inequality by {-slack.min():.3g} "
-                f"(scale {s:.3g})"
+                f"cdd {what}: a vertex violates an inequality by {-slack.min():.3g} (relative)"
             )
         if require_tight and slack.size and slack.min(axis=1).max() > eps:
             raise NumericalError(f"cdd {what}: an inequality does not touch the set")
-        if R.shape[0] and (A @ R.T).max() > tolerance.lp_rtol(tol):
+        if R.shape[0] and (A @ R.T).max() > eps:
             raise NumericalError(f"cdd {what}: a ray leaves an inequality")
-        if L.shape[0] and np.abs(A @ L.T).max() > tolerance.lp_rtol(tol):
+        if L.shape[0] and np.abs(A @ L.T).max() > eps:
             raise NumericalError(f"cdd {what}: a line leaves an inequality")
-    if Aeq.shape[0]:
-        if V.shape[0] and np.abs(Aeq @ Y.T - e0[:, None]).max() > eps:
+    if E.shape[0]:
+        if Y.shape[0] and np.abs(E @ Y.T - e[:, None]).max() > eps:
             raise NumericalError(f"cdd {what}: a vertex violates an equality")
         RL = np.vstack([R, L])
-        if RL.shape[0] and np.abs(Aeq @ RL.T).max() > tolerance.lp_rtol(tol):
+        if RL.shape[0] and np.abs(E @ RL.T).max() > eps:
             raise NumericalError(f"cdd {what}: a ray or line leaves an equality")

@@ -107,6 +107,14 @@ def _as1d(v: Array | None) -> Array:
     return np.zeros(0) if v is None else np.asarray(v, dtype=float).reshape(-1)
 
 
+def _dense_csc(M: Array) -> sp.csc_matrix:
+    """A dense matrix as CSC without scipy's generic conversion (a hot path for small LPs)."""
+    m, n = M.shape
+    indptr = np.arange(0, m * n + 1, m, dtype=np.int32)
+    indices = np.tile(np.arange(m, dtype=np.int32), n)
+    return sp.csc_matrix((M.T.ravel(), indices, indptr), shape=(m, n))
+
+
 class _Problem:
     """A Clarabel LP ``min q·x  s.t.  A_eq x = b_eq, A_ub x <= b_ub`` kept for updates."""
 
@@ -116,14 +124,14 @@ class _Problem:
         # Clarabel needs at least one constraint row; 0·x <= 1 is harmless.
         if self.p + self.m == 0:
             A_ub, b_ub, self.m = np.zeros((1, n)), np.ones(1), 1
-        A = sp.csc_matrix(np.vstack([A_eq, A_ub]))
+        A = _dense_csc(np.vstack([A_eq, A_ub]))
         self.b = np.concatenate([b_eq, b_ub])
         cones = []
         if self.p:
             cones.append(clarabel.ZeroConeT(self.p))
         if self.m:
             cones.append(clarabel.NonnegativeConeT(self.m))
-        P = sp.csc_matrix((n, n))
+        P = sp.csc_matrix((np.zeros(0), np.zeros(0, np.int32), np.zeros(n + 1, np.int32)), (n, n))
         self.solver = clarabel.DefaultSolver(P, q, A, self.b, cones, _settings())
 
     def solve(self, q: Array | None = None, b: Array | None = None) -> tuple[Status, Array, Array]:

@@ -169,3 +169,49 @@ def test_verification_catches_a_facet_off_the_set(monkeypatch: pytest.MonkeyPatc
     cube = np.array(list(itertools.product([-1.0, 1.0], repeat=3)))
     with pytest.raises(NumericalError):
         _cdd.v_to_h(cube, Z3, Z3)
+
+
+def test_dropped_vertex_is_detected(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Completeness: an H-to-V answer missing one vertex must not pass as the set."""
+    real = cdd.copy_generators
+
+    def drop_first(poly: cdd.Polyhedron) -> object:
+        out = real(poly)
+        arr = np.array(out.array, dtype=float)
+        if arr.shape[0] == 8 and np.all(arr[:, 0] == 1.0):  # the cube's vertices only
+            arr = arr[1:]
+        return SimpleNamespace(array=arr, lin_set=out.lin_set)
+
+    monkeypatch.setattr(_cdd.cdd, "copy_generators", drop_first)
+    A = np.vstack([np.eye(3), -np.eye(3)])
+    with pytest.raises(NumericalError):
+        _cdd.h_to_v(A, np.ones(6), Z3, np.zeros(0))
+
+
+def test_dropped_facet_is_detected(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Completeness: a V-to-H answer missing one facet must not pass as the set."""
+    real = cdd.copy_inequalities
+
+    def drop_first(poly: cdd.Polyhedron) -> object:
+        out = real(poly)
+        arr = np.array(out.array, dtype=float)[1:]
+        return SimpleNamespace(array=arr, lin_set={i - 1 for i in out.lin_set if i > 0})
+
+    monkeypatch.setattr(_cdd.cdd, "copy_inequalities", drop_first)
+    cube = np.array(list(itertools.product([-1.0, 1.0], repeat=3)))
+    with pytest.raises(NumericalError):
+        _cdd.v_to_h(cube, Z3, Z3)
+
+
+def test_facets_lost_by_default_row_order_are_recovered() -> None:
+    """Regression: cdd's default order lost 3 of 17 facets of this 4-D polytope after
+    centring; the completeness check detects it and another row order is used."""
+    rng = np.random.default_rng(2289)
+    A = rng.standard_normal((12, 4))
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    A = np.vstack([A, np.eye(4), -np.eye(4)])
+    c = rng.standard_normal(4)
+    b = A @ c + rng.uniform(0.3, 2.0, A.shape[0])
+    V, _, _ = _cdd.h_to_v(A, b, np.zeros((0, 4)), np.zeros(0))
+    Ah, _, _, _ = _cdd.v_to_h(V, np.zeros((0, 4)), np.zeros((0, 4)))
+    assert Ah.shape[0] == _hull_facets(V).shape[0] == 17
