@@ -232,7 +232,7 @@ def check_rotation_entries(
         raise InvalidInputError(
             f"{name} must be a rotation matrix: pose {i + offset} has max |R^T R - I| = "
             f"{err[i]:.3g} > {t:.3g} (orthonormalise it, e.g. with "
-            "scipy.spatial.transform.Rotation.from_matrix)"
+            "scipy.spatial.transform.Rotation.from_matrix, or pass a looser tol)"
         )
     det = (
         c0[0] * (c1[1] * c2[2] - c1[2] * c2[1])
