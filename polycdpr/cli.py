@@ -29,14 +29,17 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
-import numpy as np
-
 from polycdpr.errors import PolycdprError
+
+# numpy and the analysis modules are imported inside the commands: '--help' and
+# usage errors then answer without loading them
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 
 #: sweeps with at least this many poses show a progress bar (on a terminal)
 PROGRESS_MIN_POSES = 20000
+#: violations printed by ``check`` (worst first)
+MAX_VIOLATIONS = 10
 
 
 class CommandError(PolycdprError):
@@ -77,10 +80,15 @@ def _robot(name: str) -> Any:
 
 
 def _describe_set(S: Any) -> str:
+    import numpy as np
+
     from polycdpr.sets import Box
 
     if isinstance(S, Box):
-        return "box " + " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(S.lo, S.hi, strict=True))
+        lo, hi = np.asarray(S.lo), np.asarray(S.hi)
+        if lo.size > 1 and np.all(lo == lo[0]) and np.all(hi == hi[0]):
+            return f"box [{lo[0]:g}, {hi[0]:g}]^{lo.size}"
+        return "box " + " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(lo, hi, strict=True))
     return f"{type(S).__name__} in R^{S.ambient_dim}"
 
 
@@ -117,11 +125,10 @@ def _add_set_options(p: argparse.ArgumentParser) -> None:
 
 
 def _add_method_option(p: argparse.ArgumentParser) -> None:
-    from polycdpr import twist
-
     p.add_argument(
-        "--method", default="cable-space", choices=twist.BACKENDS.names(),
-        help="twist feasibility backend (default: cable-space, Problem 1)",
+        "--method", default="cable-space", metavar="NAME",
+        help="twist feasibility backend: cable-space (Problem 1, default), twist-space "
+        "(Problem 2), lp, or one registered with polycdpr.twist.register_backend",
     )
 
 
@@ -194,6 +201,8 @@ def _add_check(sub: Any) -> None:
 
 
 def _violation_text(v: Any) -> str:
+    import numpy as np
+
     what = (f"cable {v.constraint + 1} {v.limit} limit" if v.limit in ("max", "min")
             else f"ACVS {v.limit} {v.constraint + 1}")
     twist_ = ", ".join(f"{x:g}" for x in np.asarray(v.point))
@@ -201,6 +210,8 @@ def _violation_text(v: Any) -> str:
 
 
 def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
+    import numpy as np
+
     from polycdpr import twist
     from polycdpr.cli_parse import parse_pose
 
@@ -217,7 +228,12 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
     mrcv = twist.max_required_cable_velocity(J, rts)
     pose = ", ".join(f"{v:g}" for v in position)
     out.write(f"robot:  {r.name} ({r.motion_pattern}, {r.m} cables) at ({pose})")
-    out.write("\n" if orientation is None else f", orientation {np.round(orientation, 6)}\n")
+    if orientation is None:
+        out.write("\n")
+    else:
+        text = np.array2string(np.asarray(orientation), precision=6, separator=", ",
+                               max_line_width=10**6)
+        out.write(f", orientation {' '.join(text.split())}\n")
     out.write(f"RTS:    {_describe_set(rts)}\nACVS:   {_describe_set(acvs)}\n")
     out.write("MRCV:   " + ", ".join(f"cable {i + 1}: {v:.6g}" for i, v in enumerate(mrcv))
               + " m/s\n")
@@ -226,8 +242,11 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
         out.write(f"{name:12s} {verdict}, margin {rr.margin:.6g} m/s\n")
     if args.cross_check:
         out.write(f"cross-check: {len(results)} backends agree\n")
-    for v in res.violations:
+    shown = res.violations[:MAX_VIOLATIONS]
+    for v in shown:
         out.write(f"  violation: {_violation_text(v)}\n")
+    if len(res.violations) > len(shown):
+        out.write(f"  ... and {len(res.violations) - len(shown)} more violations\n")
     return 0 if res else 1
 
 
@@ -270,6 +289,8 @@ def _progress(total: int, quiet: bool) -> tuple[Callable[[int, int], None] | Non
 
 
 def _write_results(path: Path, ws: Any, axes: Sequence[Any]) -> None:
+    import numpy as np
+
     pos = ws.positions
     if path.suffix.lower() == ".npz":
         extra = {f"axis_{k}": a for k, a in enumerate(axes)}
@@ -288,6 +309,8 @@ def _write_results(path: Path, ws: Any, axes: Sequence[Any]) -> None:
 
 
 def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
+    import numpy as np
+
     from polycdpr import workspace
     from polycdpr.cli_parse import parse_grid
 
@@ -296,6 +319,10 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     out_path = Path(args.out) if args.out else None
     if out_path is not None and out_path.suffix.lower() not in (".npz", ".csv"):
         raise CommandError(f"--out: {args.out!r} must end in .npz or .csv")
+    for opt, target in (("--out", args.out), ("--plot", args.plot)):
+        # fail before a long sweep, not after it
+        if target and not Path(target).resolve().parent.is_dir():
+            raise CommandError(f"{opt}: no such folder {str(Path(target).parent)!r}")
     if args.plot and r.dp != 2:
         raise CommandError("--plot draws planar workspaces only (this robot is spatial)")
     if args.plot and not args.plot.lower().endswith(".png"):
@@ -358,6 +385,8 @@ def _add_paper(sub: Any) -> None:
 
 
 def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
+    import numpy as np
+
     from polycdpr import paper
     from polycdpr.cli_parse import parse_grid
 
@@ -400,8 +429,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(list(argv) if argv is not None else None)
         if args.command is None:
-            parser.print_help(sys.stderr)
-            return 2
+            _fail("a command is required (see 'polycdpr --help')")
         return int(args.func(args, sys.stdout))
     except SystemExit as exc:  # --help, --version, and _fail
         return int(exc.code) if isinstance(exc.code, int) else (0 if exc.code is None else 2)
