@@ -58,6 +58,7 @@ __all__ = [
     "required_cable_velocity_range",
     "required_cable_velocity_set",
     "tfw_conditions",
+    "tfw_values",
     "twist_capacity",
     "twist_feasible",
 ]
@@ -478,10 +479,20 @@ def _lp(J: ArrayLike, rts: Any, acvs: Any, tol: float | None = None) -> Any:
     assert H is not None
     A, b = np.asarray(H.A, dtype=np.float64), np.asarray(H.b, dtype=np.float64)
     Aeq, beq = np.asarray(H.Aeq, dtype=np.float64), np.asarray(H.beq, dtype=np.float64)
+    # Clarabel's stopping tolerances are partly absolute: solve in units where the RTS
+    # has size 1 (t = sigma u, unit rows), so that its error stays relative to the data
+    na = np.linalg.norm(A, axis=1)
+    na = np.where(na > 0, na, 1.0)
+    ne = np.linalg.norm(Aeq, axis=1)
+    ne = np.where(ne > 0, ne, 1.0)
+    A, b, Aeq, beq = A / na[:, None], b / na, Aeq / ne[:, None], beq / ne
+    sigma = max(float(np.abs(b).max(initial=0.0)), float(np.abs(beq).max(initial=0.0)),
+                tolerance.TINY)
     results: list[Feasibility] = []
     for Jm in J3:
         D = lim.C @ Jm
-        values, points = lp.support_values(D, A, b, Aeq, beq)
+        values, points = lp.support_values(D, A, b / sigma, Aeq, beq / sigma)
+        values, points = values * sigma, points * sigma
         slack = (lim.d - values)[:, None]
         idx = np.full(slack.shape, -1, dtype=np.int64)
         results.append(
@@ -893,6 +904,34 @@ def tfw_conditions(robot: Any, rts: ConvexSet, acvs: ConvexSet | None = None) ->
                 )
             )
     return out
+
+
+def tfw_values(
+    conditions: Sequence[TFWCondition], positions: ArrayLike, orientation: Any = None
+) -> Array:
+    """The slack of every condition at every pose, (N, K) (or (K,) for one position).
+
+    The same numbers as calling each condition, with one batched Jacobian per robot
+    instead of one per condition.  ``min`` over the last axis is the twist margin.
+
+    Algorithm
+    ---------
+    ``d_r - c_r J(pose) t_j`` as one ``einsum`` over the conditions of each robot.
+    """
+    if len(conditions) == 0:
+        raise InvalidInputError("conditions must not be empty")
+    out: list[Array] = []
+    cache: dict[int, Array] = {}
+    rows = np.stack([c.row for c in conditions])
+    twists = np.stack([c.twist for c in conditions])
+    bounds = np.array([c.bound for c in conditions])
+    for k, c in enumerate(conditions):
+        key = id(c.robot)
+        if key not in cache:
+            cache[key] = np.asarray(c.robot.jacobian(positions, orientation), dtype=np.float64)
+        out.append(np.asarray(bounds[k] - np.einsum(
+            "i,...ij,j->...", rows[k], cache[key], twists[k]), dtype=np.float64))
+    return np.stack(out, axis=-1)
 
 
 def _default_acvs(robot: Any) -> ConvexSet:

@@ -481,3 +481,44 @@ def test_bad_input_gets_clear_errors() -> None:
         twist.required_cable_velocity_set(np.ones((2, 3, 2)), UNIT_RTS)
     with pytest.raises(InvalidInputError, match="tol"):
         twist.twist_feasible(J, UNIT_RTS, acvs, tol=-1.0)
+
+
+def test_tfw_values_equal_each_condition(paper: CableRobot) -> None:
+    conds = twist.tfw_conditions(paper, UNIT_RTS, box_acvs(3, 1.3))
+    P = interior_grid(10)
+    V = twist.tfw_values(conds, P)
+    assert V.shape == (P.shape[0], len(conds))
+    for k in (0, 5, len(conds) - 1):
+        np.testing.assert_allclose(V[:, k], conds[k](P), atol=1e-15)
+    with pytest.raises(InvalidInputError, match="empty"):
+        twist.tfw_values([], P)
+
+
+@pytest.mark.parametrize("unit", [1e-3, 1.0, 1e3])
+def test_verdicts_do_not_depend_on_units(unit: float) -> None:
+    rng = np.random.default_rng(21)
+    J = rng.normal(size=(20, 4, 3))
+    rts = Zonotope(np.full(3, 0.1), rng.normal(size=(3, 4)) * 0.4)
+    acvs = random_acvs(rng, 4, "coupled")
+    base = twist.twist_feasible(J, rts, acvs)
+    s_rts = Zonotope(unit * rts.center, unit * rts.generators)
+    s_acvs = HPolytope(acvs.A, unit * acvs.b)
+    scaled = twist.twist_feasible(J, s_rts, s_acvs)
+    np.testing.assert_array_equal(base.feasible, scaled.feasible)
+    np.testing.assert_allclose(scaled.margin, unit * base.margin, rtol=1e-12)
+    twist.cross_check(J[:3], s_rts, s_acvs)
+
+
+def test_acvs_with_an_equality_locked_cable() -> None:
+    # cable 3 must not move (l̇_3 = 0), cables 1, 2 within ±1 m/s
+    A = np.vstack([np.eye(3)[:2], -np.eye(3)[:2]])
+    acvs = HPolytope(A, np.ones(4), Aeq=np.eye(3)[2:], beq=np.zeros(1))
+    J = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, -1.0]])
+    seg = VPolytope(np.array([[0.5, 0.5], [-0.5, -0.5]]))  # along ker J_3
+    res = twist.cross_check(J, seg, acvs)
+    assert all(r.feasible for r in res.values())
+    bad = twist.cross_check(J, UNIT_RTS, acvs)
+    assert not any(r.feasible for r in bad.values())
+    v = bad["twist-space"].violations
+    assert {x.limit for x in v} == {"equality"} and {x.constraint for x in v} == {4}
+    assert bad["cable-space"].margin == pytest.approx(-2.0)  # |l̇_3| = |1 - (-1)| at (1, -1)
