@@ -226,10 +226,14 @@ class VPolytope(ConvexSet):
 
         Algorithm
         ---------
-        One infinity-norm distance LP per point (to the hull of the points kept
-        so far plus the cone) and per ray, tested one after the other so that of
-        duplicates one survives (Fukuda, "Polyhedral computation", 2020,
-        section 7.1, in V form).
+        Bounded sets: the points in coordinates of their affine hull (SVD), then
+        Qhull's vertex list (Barber, Dobkin and Huhdanpaa, "The Quickhull
+        algorithm for convex hulls", ACM TOMS 1996) -- vertices only, so its
+        triangulated facets do not matter.  Unbounded sets (or when Qhull
+        fails): one infinity-norm distance LP per point (to the hull of the
+        points kept so far plus the cone) and per ray, tested one after the
+        other so that of duplicates one survives (Fukuda, "Polyhedral
+        computation", 2020, section 7.1, in V form).
         """
         if tol is None and self._minimal is not None:
             return self._minimal
@@ -256,7 +260,13 @@ class VPolytope(ConvexSet):
                 keep_r[i] = True
         R = R[keep_r]
         keep_v = np.ones(V.shape[0], dtype=bool)
-        for i in range(V.shape[0]):
+        ext = None
+        if R.shape[0] == 0 and L.shape[0] == 0:
+            ext = _extreme_points_bounded(V, self.dim())
+        if ext is not None:
+            keep_v[:] = False
+            keep_v[ext] = True
+        for i in range(V.shape[0] if ext is None else 0):
             keep_v[i] = False
             if not keep_v.any():
                 keep_v[i] = True
@@ -275,6 +285,27 @@ class VPolytope(ConvexSet):
             f"<VPolytope in R^{self.ambient_dim}: {self._V.shape[0]} points, "
             f"{self._R.shape[0]} rays, {self._L.shape[0]} lines>"
         )
+
+
+def _extreme_points_bounded(V: Array, k: int) -> NDArray[np.intp] | None:
+    """Indices of the extreme points of conv(V) of affine dimension k; None if Qhull fails."""
+    if k == 0:
+        return np.zeros(1, dtype=np.intp)
+    _, first = np.unique(V, axis=0, return_index=True)
+    first = np.sort(first)
+    W = V[first]
+    c = W.mean(axis=0)
+    _, _, Vt = np.linalg.svd(W - c, full_matrices=False)
+    Y = (W - c) @ Vt[:k].T  # coordinates in the affine hull
+    if k == 1:
+        return first[np.unique([int(np.argmin(Y[:, 0])), int(np.argmax(Y[:, 0]))])]
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        hull = ConvexHull(Y)
+    except (QhullError, ValueError):
+        return None
+    return first[np.sort(hull.vertices)]
 
 
 def _unit(M: Array) -> Array:

@@ -243,3 +243,16 @@ def test_intersection_and_chebyshev_and_preimage() -> None:
     assert r == pytest.approx(1.0, rel=1e-7)
     pre = P.preimage(np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 1.0]]))
     assert pre.ambient_dim == 3 and not pre.is_bounded()
+
+
+def test_minimal_of_flat_point_cloud() -> None:
+    """Lower-dimensional clouds go through their affine hull (Qhull needs full dimension)."""
+    rng = np.random.default_rng(8)
+    P2 = rng.standard_normal((60, 2))
+    Q = np.linalg.qr(rng.standard_normal((4, 4)))[0][:, :2]  # a plane in R^4
+    V = P2 @ Q.T + np.array([1.0, 2.0, 3.0, 4.0])
+    m = VPolytope(V).minimal()
+    assert m.vertices.shape[0] == ConvexHull(P2).vertices.size
+    seg = VPolytope(np.outer(np.linspace(0, 1, 7), [1.0, 2.0, 3.0])).minimal()
+    assert seg.vertices.shape[0] == 2
+    assert VPolytope(np.ones((5, 3))).minimal().vertices.shape == (1, 3)
