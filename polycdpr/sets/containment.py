@@ -350,6 +350,8 @@ def _h_witness(inner: HPolytope, a: Array, b: float, scale: float) -> Array:
 
 def _v_in_v(outer: VPolytope, inner: VPolytope, tol: float | None) -> ContainmentResult:
     """V in V: one LP per inner vertex (ray) — a convex (conic) combination of outer's."""
+    from scipy.spatial import cKDTree
+
     from polycdpr.sets import _lp
 
     method = "V-in-V (LP per vertex)"
@@ -359,8 +361,17 @@ def _v_in_v(outer: VPolytope, inner: VPolytope, tol: float | None) -> Containmen
     if outer.vertices.shape[0] == 0:
         return ContainmentResult(False, float("-inf"), X[0].copy(), method)
     t = lp_rtol(tol)
-    scale = _scale(X, outer.vertices)
-    dist = _lp.hull_distance(X, outer.vertices, outer.rays, outer.lines)
+    Vo = outer.vertices
+    scale = _scale(X, Vo)
+    # An inner vertex that is (within rtol) an outer vertex is in the outer set: no
+    # LP for it.  Besides saving LPs, this avoids the degenerate LP (optimum 0 at a
+    # vertex of the hull) on which Clarabel may stop at "almost solved", e.g. in
+    # contains(P, P) for a V-polytope listed in another order.
+    near, _ = cKDTree(Vo).query(X, k=1, p=np.inf)
+    dist = np.zeros(X.shape[0])
+    todo = near > rtol(tol) * scale
+    if todo.any():
+        dist[todo] = _lp.hull_distance(X[todo], Vo, outer.rays, outer.lines)
     k = int(np.argmax(dist))
     if dist[k] > t * scale:
         return ContainmentResult(False, -float(dist[k]), X[k].copy(), method)

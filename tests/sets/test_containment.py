@@ -406,3 +406,38 @@ def test_solver_failure_raises_not_false(monkeypatch: pytest.MonkeyPatch) -> Non
         contains(outer, inner)
     with pytest.raises(NumericalError):
         contains(VPolytope([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), VPolytope([[0.1, 0.1]]))
+
+
+# ---- hypothesis: every pair against brute force, random shapes ------------------------------
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    outer_kind=st.sampled_from(KINDS),
+    inner_kind=st.sampled_from(KINDS),
+    seed=st.integers(0, 2**32 - 1),
+    offset=st.floats(0.0, 1.5),
+)
+def test_every_pair_random_shapes(
+    outer_kind: str, inner_kind: str, seed: int, offset: float
+) -> None:
+    rng = np.random.default_rng(seed)
+    Go = np.diag(rng.uniform(0.5, 1.5, 3)) if outer_kind == "B" else rng.normal(size=(3, 4))
+    Gi = (
+        np.diag(rng.uniform(0.05, 0.4, 3)) if inner_kind == "B"
+        else 0.3 * rng.normal(size=(3, 3))
+    )
+    co = rng.normal(size=3)
+    ci = co + offset * rng.normal(size=3)
+    opts, ipts = sign_vertices(co, Go), sign_vertices(ci, Gi)
+    outer, inner = build(outer_kind, co, Go), build(inner_kind, ci, Gi)
+    res = contains(outer, inner)
+    want = brute_margin(opts, ipts)
+    if abs(want) > 1e-5:
+        assert res.contained is (want > 0)
+    if not (outer_kind == "V" and inner_kind == "V"):
+        assert res.margin == pytest.approx(want, rel=1e-6, abs=1e-6)
+    if not res.contained:
+        w = witness(res)
+        assert in_hull(w, ipts)
+        assert not in_hull(w, opts, tol=0.0)

@@ -11,7 +11,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 
@@ -204,6 +204,9 @@ def test_every_set_contains_itself(kind: str, d: int, seed: int) -> None:
     p=st.integers(1, 3),
     seed=st.integers(0, 2**32 - 1),
 )
+# Clarabel stopped at "almost solved" on the hull-distance LP of a point sitting on an
+# outer vertex (V in V of the same set in another order); containment now skips those
+@example(kinds=("V", "B"), p=2, seed=28543)
 def test_linear_map_distributes_over_minkowski_sum(
     kinds: tuple[str, str], p: int, seed: int
 ) -> None:
