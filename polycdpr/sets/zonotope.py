@@ -361,7 +361,7 @@ def _facets(G: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDArray[np
     return normals, half, inplane
 
 
-def _hrep(c: FloatArray, G: FloatArray, t: float) -> HRep:
+def _closed_form_hrep(c: FloatArray, G: FloatArray, t: float) -> HRep:
     d = c.size
     Gr = _reduce(G, t)
     r, U = _range_basis(Gr, t)
@@ -408,15 +408,16 @@ def zonotope_hrep(center: ArrayLike, generators: ArrayLike, tol: float | None = 
     2010; Althoff 2010, Thm. 2.1).  Zero and parallel generators are merged
     first.  For G of full rank, every (d-1)-subset of generators that is
     linearly independent spans a hyperplane whose normal n is the generalised
-    cross product of the subset (cofactor expansion, batched over all subsets);
-    the facet pair is ``±n·x <= ±n·c + ||Gᵀn||_1``.  Subsets spanning the same
+    cross product of the subset (cofactors of all subsets at once, by a
+    Laplace recursion sharing the minors of common prefixes; no Python loop
+    over subsets); the facet pair is ``±n·x <= ±n·c + ||Gᵀn||_1``.  Subsets spanning the same
     hyperplane (coplanar generators) are grouped by the set of generators lying
     in it.  For rank r < d, the facets of the r-dimensional zonotope are computed
     in an orthonormal basis U of range(G) (SVD) and mapped back; the orthogonal
     complement gives the equalities.  Rank 0 is the point c.
     """
     c, G = _check_zonotope(center, generators)
-    return _hrep(c, G, rtol(tol))
+    return _closed_form_hrep(c, G, rtol(tol))
 
 
 # ---- vertices ---------------------------------------------------------------
@@ -689,6 +690,10 @@ class Zonotope(ConvexSet):
     def dim(self) -> int:
         """The affine dimension: the numerical rank of G (singular values above
         ``RTOL`` times the largest)."""
+        return self._rank
+
+    @functools.cached_property
+    def _rank(self) -> int:
         return _range_basis(self._reduced_generators, rtol())[0]
 
     def is_empty(self) -> bool:
@@ -705,7 +710,7 @@ class Zonotope(ConvexSet):
 
     @functools.cached_property
     def _hrep(self) -> HRep:
-        A, b, Aeq, beq = _hrep(self._center, self._reduced_generators, rtol())
+        A, b, Aeq, beq = _closed_form_hrep(self._center, self._reduced_generators, rtol())
         return _readonly(A), _readonly(b), _readonly(Aeq), _readonly(beq)
 
     @functools.cached_property
