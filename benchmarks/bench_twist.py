@@ -17,8 +17,9 @@ Measured in the same run:
 * (b) a per-pose Python loop that builds the ATS ``[J; -J] t <= [l_max; -l_min]`` and
   tests the 64 RTS vertices with numpy (timed on K poses, extrapolated linearly);
 * (c) a per-pose loop through cdd: the RCVS as a polytope (facet enumeration of the
-  64 vertex images by cdd, with its equalities), then its vertex enumeration by cdd,
-  the vertices tested against the limits (timed on C poses, extrapolated).
+  64 vertex images by cdd, with its equalities, as a polytope library builds ``J·RTS``),
+  its generators tested against the limits; (c') the same plus cdd's vertex
+  enumeration of those facets (timed on C poses, extrapolated).
 
 Targets (issue 4): ours >= 10^6 poses/s; within 1.5x of (a); >= 30x (b); >= 500x (c).
 """
@@ -83,14 +84,19 @@ def per_pose_numpy(robot: Any, P: np.ndarray, T: np.ndarray) -> np.ndarray:
     return out
 
 
-def per_pose_cdd(robot: Any, P: np.ndarray, T: np.ndarray) -> np.ndarray:
-    """(c) per pose: RCVS facets by cdd, its vertices by cdd, tested against the limits."""
+def per_pose_cdd(robot: Any, P: np.ndarray, T: np.ndarray, roundtrip: bool) -> np.ndarray:
+    """(c) per pose: the RCVS as a polytope by cdd (facets of the 64 vertex images, with
+    equalities), as a polytope library's ``J·RTS`` would build it; its vertices (the
+    images, or with ``roundtrip`` cdd's vertex enumeration of those facets) tested
+    against the limits."""
     out = np.empty(P.shape[0])
     empty = np.zeros((0, robot.m))
     for k, p in enumerate(P):
         J = robot.jacobian(p)
-        A, b, Aeq, beq = _cdd.v_to_h(T @ J.T, empty, empty)
-        V, _, _ = _cdd.h_to_v(A, b, Aeq, beq)
+        V = T @ J.T
+        A, b, Aeq, beq = _cdd.v_to_h(V, empty, empty)
+        if roundtrip:
+            V, _, _ = _cdd.h_to_v(A, b, Aeq, beq)
         out[k] = (LIMIT - np.abs(V)).min()
     return out
 
@@ -135,14 +141,17 @@ def main() -> None:
     if not np.allclose(marg_b, res.margin[idx], atol=1e-12):
         raise SystemExit("ours and the per-pose numpy loop disagree")
     idc = np.linspace(0, N - 1, args.cdd_poses).astype(int)
-    t_c, marg_c = _best_of(lambda: per_pose_cdd(robot, P[idc], T), 1)
-    if not np.allclose(marg_c, res.margin[idc], atol=1e-7):
+    t_c, marg_c = _best_of(lambda: per_pose_cdd(robot, P[idc], T, False), 1)
+    t_c2, marg_c2 = _best_of(lambda: per_pose_cdd(robot, P[idc], T, True), 1)
+    if not (np.allclose(marg_c, res.margin[idc], atol=1e-7)
+            and np.allclose(marg_c2, res.margin[idc], atol=1e-7)):
         raise SystemExit("ours and the per-pose cdd loop disagree")
 
     rate = N / t_ours
     rate_a = N / t_a
     rate_b = args.loop_poses / t_b
     rate_c = args.cdd_poses / t_c
+    rate_c2 = args.cdd_poses / t_c2
     print(f"feasible fraction {res.fraction:.4f}; peak traced memory of one sweep "
           f"{peak / 2**20:.1f} MiB (the whole result arrays included)")
     print(f"ours          {rate:12.4g} poses/s  ({t_ours:.3f} s)          target >= 1e6")
@@ -151,7 +160,9 @@ def main() -> None:
     print(f"(b) loop      {rate_b:12.4g} poses/s  ours is {rate / rate_b:8.1f}x  target >= 30x "
           f"(timed on {args.loop_poses} poses, extrapolated)")
     print(f"(c) cdd loop  {rate_c:12.4g} poses/s  ours is {rate / rate_c:8.1f}x  target >= 500x "
-          f"(timed on {args.cdd_poses} poses, extrapolated)")
+          f"(timed on {args.cdd_poses} poses, extrapolated; cdd V->H of the RCVS)")
+    print(f"(c') cdd H->V {rate_c2:12.4g} poses/s  ours is {rate / rate_c2:8.1f}x  "
+          f"(same, plus cdd's vertex enumeration of the RCVS facets)")
 
 
 if __name__ == "__main__":
