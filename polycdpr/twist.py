@@ -33,7 +33,7 @@ Mechanisms and Machine Science 53, Springer, 2018 (the seed paper).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -137,13 +137,22 @@ class _Limits:
     box: tuple[Array, Array] | None = None
     equalities: tuple[Array, Array] | None = field(default=None)
 
+    def rows_only(self) -> _Limits:
+        """The same rows without the box fast path (for the row-by-row ATS test)."""
+        return replace(self, box=None)
+
 
 def _attr(S: object, name: str) -> Array:
     return np.asarray(getattr(S, name), dtype=np.float64)
 
 
 def _is(obj: object, name: str) -> bool:
-    return any(cls.__name__ == name for cls in type(obj).__mro__)
+    """``isinstance(obj, polycdpr.sets.<Box | Zonotope>)``, importing the class lazily so
+    that ``import polycdpr.twist`` does not load cdd and Clarabel."""
+    from polycdpr.sets import zonotope
+
+    cls: type = zonotope.Box if name == "Box" else zonotope.Zonotope
+    return isinstance(obj, cls)
 
 
 def _check_set(name: str, S: Any, dim: int, what: str) -> ConvexSet:
@@ -447,8 +456,7 @@ def _twist_space(J: ArrayLike, rts: Any, acvs: Any, tol: float | None = None) ->
     T = req.vertices()
     treq = _Required("vertices", req.n, T=T)
     if not single:
-        return _batch(J3, treq, _Limits(lim.C, lim.d, lim.constraint, lim.limit,
-                                        lim.n_constraints, lim.m), rt, "twist", "twist-space")
+        return _batch(J3, treq, lim.rows_only(), rt, "twist", "twist-space")
     ats = _ats_from_rows(J3[0], lim)
     A = np.asarray(ats.A, dtype=np.float64)
     b = np.asarray(ats.b, dtype=np.float64)

@@ -433,7 +433,7 @@ def twist_feasible_workspace(
     treq = None
     if method == "twist-space":
         treq = _twist._Required("vertices", n, T=req.vertices())
-        lim_rows = _twist._Limits(lim.C, lim.d, lim.constraint, lim.limit, lim.n_constraints, m)
+        lim_rows = lim.rows_only()
     centred_box = req.kind == "box" and req.c is not None and not req.c.any()
     symmetric = lim.box is not None and bool(np.array_equal(lim.box[0], -lim.box[1]))
     N = ps.positions.shape[0]
