@@ -327,7 +327,27 @@ def _h_in_h(outer: HPolytope, inner: HPolytope, tol: float | None) -> Containmen
     ok, margin, i = _from_slacks(slack, scale, lp_rtol(tol))
     if ok:
         return ContainmentResult(True, margin, None, method)
-    return ContainmentResult(False, margin, _h_witness(inner, An[i], float(bn[i]), scale), method)
+    w = _h_witness(inner, An[i], float(bn[i]), scale)
+    return ContainmentResult(False, margin, _polish(inner, w, An[i], float(bn[i])), method)
+
+
+def _polish(inner: HPolytope, w: Array, a: Array, b: float) -> Array:
+    """Pull an LP point ``w`` (``a·w > b``) slightly inward until ``inner`` accepts it.
+
+    An interior-point solver returns points that may violate the constraints by
+    about 1e-9 relative, so a witness straight from the LP can fail
+    ``inner.contains_points`` at the closed-form tolerance.  Moving it a
+    fraction ``θ`` towards the Chebyshev centre (relative to the affine hull)
+    makes it feasible while it stays beyond the outer row ``a·x <= b``.
+    """
+    if inner.contains_points(w):
+        return w
+    x0 = np.asarray(inner.chebyshev_center()[0], dtype=float)
+    for theta in (1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3):
+        p = w + theta * (x0 - w)
+        if float(a @ p) > b and inner.contains_points(p):
+            return p
+    return w
 
 
 def _h_witness(inner: HPolytope, a: Array, b: float, scale: float) -> Array:
