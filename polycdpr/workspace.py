@@ -165,8 +165,9 @@ def grid(
     orientation : optional
         One orientation for every pose (an angle for 1R2T, a rotation (3, 3) for 3R3T).
     orientations : sequence, optional
-        K orientations forming an extra, last grid axis (angles (K,) or rotations
-        (K, 3, 3)); consecutive orientations count as neighbours in :meth:`PoseGrid.edges`.
+        K orientations forming an extra, last grid axis (angles (K,), rotations
+        (K, 3, 3) or a scipy ``Rotation``); consecutive orientations count as
+        neighbours in :meth:`PoseGrid.edges`.
 
     Returns
     -------
@@ -219,6 +220,8 @@ def grid(
         raise InvalidInputError(
             "give orientation (one for all) or orientations (an axis), not both"
         )
+    if hasattr(orientations, "as_matrix"):  # a scipy Rotation (stack)
+        orientations = np.asarray(orientations.as_matrix(), dtype=np.float64).reshape(-1, 3, 3)
     Os = as_finite("orientations", orientations)
     if Os.ndim not in (1, 3) or Os.shape[0] < 1 or (Os.ndim == 3 and Os.shape[1:] != (3, 3)):
         raise InvalidInputError(

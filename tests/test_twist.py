@@ -522,3 +522,33 @@ def test_acvs_with_an_equality_locked_cable() -> None:
     v = bad["twist-space"].violations
     assert {x.limit for x in v} == {"equality"} and {x.constraint for x in v} == {4}
     assert bad["cable-space"].margin == pytest.approx(-2.0)  # |l̇_3| = |1 - (-1)| at (1, -1)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    rts_kind=st.sampled_from(["box", "zonotope", "vpolytope"]),
+    acvs_kind=st.sampled_from(["box", "coupled", "vpolytope"]),
+)
+def test_singular_pose_of_a_spatial_robot(seed: int, rts_kind: str, acvs_kind: str) -> None:
+    # a 3T robot whose exit points and point mass all lie in the plane z = 0: every
+    # cable is horizontal, J has rank 2 and vertical velocities need no cable motion
+    rng = np.random.default_rng(seed)
+    a = np.column_stack([rng.uniform(-3, 3, size=(4, 2)), np.zeros(4)])
+    robot = CableRobot(a, motion_pattern="3T")
+    J = robot.jacobian(np.array([*rng.uniform(-0.5, 0.5, 2), 0.0]))
+    assert np.linalg.matrix_rank(J) == 2
+    rts = random_rts(rng, 3, rts_kind)
+    acvs = random_acvs(rng, 4, acvs_kind)
+    results = twist.cross_check(J, rts, acvs)
+    T = brute_vertices(rts)
+    C, d = brute_rows(acvs)
+    want = oracle_margin(J, T, C, d)
+    for res in results.values():
+        assert res.margin == pytest.approx(want, abs=1e-7 * max(1.0, np.abs(d).max()))
+    assert twist.required_cable_velocity_set(J, Box(-np.ones(3), np.ones(3))).dim() == 2
+    ats = twist.available_twist_set(J, acvs)
+    if not ats.is_empty():
+        assert not ats.is_bounded()
+        t0 = ats.chebyshev_center()[0]
+        assert ats.contains_points(t0 + np.array([0.0, 0.0, 1e6]))

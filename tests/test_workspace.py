@@ -250,3 +250,10 @@ def test_workspace_bad_input(paper: CableRobot) -> None:
     nolim = CableRobot(paper.exit_points, motion_pattern="2T")
     with pytest.raises(InvalidInputError, match="velocity_limits"):
         workspace.twist_feasible_workspace(nolim, PAPER_GRID, UNIT_RTS)
+
+
+def test_grid_accepts_a_scipy_rotation_stack() -> None:
+    R = Rotation.from_euler("z", [[0.0], [0.2], [0.4]])
+    g = workspace.grid([[0.0, 1.0], [0.0, 1.0], [1.0, 2.0]], 2, orientations=R)
+    assert g.shape == (2, 2, 2, 3)
+    np.testing.assert_allclose(g.orientation[:3], R.as_matrix())
