@@ -441,3 +441,6 @@ def test_every_pair_random_shapes(
         w = witness(res)
         assert in_hull(w, ipts)
         assert not in_hull(w, opts, tol=0.0)
+        assert inner.contains_points(w)
+        if want < -1e-5:
+            assert not outer.contains_points(w)
