@@ -157,40 +157,38 @@ class _LaplacePlan(NamedTuple):
     final: NDArray[np.intp]  # flat indices of the (r-1)-minors "all rows but i", per subset
 
 
+def _lex_codes(rows: NDArray[np.intp], k: int) -> NDArray[np.intp]:
+    """Integer codes of sorted index tuples, increasing with their lexicographic order."""
+    return rows @ (k ** np.arange(rows.shape[1] - 1, -1, -1, dtype=np.intp))
+
+
 @functools.lru_cache(maxsize=64)
 def _laplace_plan(k: int, r: int) -> _LaplacePlan:
     combos = _combinations(k, r - 1)
-    prefixes = [sorted({tuple(row[:j]) for row in combos.tolist()}) for j in range(1, r)]
-    position = [{p: i for i, p in enumerate(level)} for level in prefixes]
+    # level j holds W_j of shape (P_j, R_j) flattened: W_j[p, R] = det(Gu[R, prefix p])
+    prefixes = [np.unique(combos[:, :j], axis=0) for j in range(1, r)]
     row_sets = [list(itertools.combinations(range(r), j)) for j in range(1, r)]
     row_position = [{p: i for i, p in enumerate(level)} for level in row_sets]
-    # level j holds W_j of shape (P_j, R_j) flattened: W_j[p, R] = det(Gu[R, prefix p])
-    first = np.array([[rho * k + p[0] for rho in range(r)] for p in prefixes[0]], dtype=np.intp)
+    first = np.arange(r)[None, :] * k + prefixes[0][:, :1]  # (P_1, r)
     levels = []
     for j in range(2, r):
-        n_rows_prev = len(row_sets[j - 2])
-        entry = np.empty((len(prefixes[j - 1]), len(row_sets[j - 1]), j), dtype=np.intp)
-        minor = np.empty_like(entry)
-        for a, p in enumerate(prefixes[j - 1]):
-            parent = position[j - 2][p[:-1]]
-            for b, R in enumerate(row_sets[j - 1]):
-                for t in range(j):
-                    entry[a, b, t] = R[t] * k + p[-1]
-                    minor[a, b, t] = parent * n_rows_prev + row_position[j - 2][R[:t] + R[t + 1 :]]
+        level = prefixes[j - 1]
+        parent = np.searchsorted(_lex_codes(prefixes[j - 2], k), _lex_codes(level[:, :-1], k))
+        rows = np.array(row_sets[j - 1], dtype=np.intp)  # (R_j, j)
+        sub = np.array(
+            [[row_position[j - 2][R[:t] + R[t + 1 :]] for t in range(j)] for R in row_sets[j - 1]],
+            dtype=np.intp,
+        )
+        entry = rows[None, :, :] * k + level[:, -1][:, None, None]
+        minor = parent[:, None, None] * len(row_sets[j - 2]) + sub[None, :, :]
         # Laplace expansion along the last column (position j - 1)
         sign = np.where((np.arange(j) + j - 1) % 2 == 0, 1.0, -1.0)
         levels.append((_readonly(entry.ravel()), _readonly(minor.ravel()), _readonly(sign)))
-    n_rows_last = len(row_sets[r - 2])
-    final = np.array(
-        [
-            [
-                a * n_rows_last + row_position[r - 2][tuple(x for x in range(r) if x != i)]
-                for i in range(r)
-            ]
-            for a in range(len(prefixes[r - 2]))
-        ],
+    all_but = np.array(
+        [row_position[r - 2][tuple(x for x in range(r) if x != i)] for i in range(r)],
         dtype=np.intp,
     )
+    final = np.arange(prefixes[r - 2].shape[0])[:, None] * len(row_sets[r - 2]) + all_but
     return _LaplacePlan(_readonly(first.ravel()), tuple(levels), _readonly(final.ravel()))
 
 
