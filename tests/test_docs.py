@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -21,26 +22,26 @@ def test_tutorial_python_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -
     (tmp_path / "my-robot.toml").write_text(toml)
     monkeypatch.chdir(tmp_path)
     (code,) = _blocks("tutorial.md", "python")
-    ns: dict[str, object] = {}
+    ns: dict[str, Any] = {}
     exec(compile(code, "tutorial.md", "exec"), ns)
     ws = ns["ws"]
     res = ns["res"]
     # the values quoted in the comments of the tutorial
-    assert ws.fraction == pytest.approx(0.175, abs=5e-4)  # type: ignore[attr-defined]
-    assert len(ws.components()) == 2  # type: ignore[attr-defined]
-    assert res.margin == pytest.approx(-0.02, abs=1e-9)  # type: ignore[attr-defined]
+    assert ws.fraction == pytest.approx(0.175, abs=5e-4)
+    assert len(ws.components()) == 2
+    assert res.margin == pytest.approx(-0.02, abs=1e-9)
     assert (tmp_path / "ws.png").stat().st_size > 5000
 
 
 def test_sets_reference_example_runs() -> None:
     code = _blocks("sets.md", "python")[-1]
-    ns: dict[str, object] = {}
+    ns: dict[str, Any] = {}
     exec(compile(code, "sets.md", "exec"), ns)
     rcvs = ns["rcvs"]
-    assert (rcvs.ambient_dim, rcvs.dim()) == (3, 2)  # type: ignore[attr-defined]
-    np.testing.assert_allclose(rcvs.support(np.eye(3)), [1.38, 1.23, 1.30])  # type: ignore[attr-defined]
+    assert (rcvs.ambient_dim, rcvs.dim()) == (3, 2)
+    np.testing.assert_allclose(rcvs.support(np.eye(3)), [1.38, 1.23, 1.30])
     res = ns["res"]
-    assert not res and res.margin == pytest.approx(-1.0)  # type: ignore[attr-defined]
+    assert not res and res.margin == pytest.approx(-1.0)
 
 
 def test_paper_page_shows_every_figure() -> None:
