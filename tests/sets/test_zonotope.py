@@ -581,3 +581,15 @@ def test_batched_fewer_generators_than_dimensions_is_never_full_rank() -> None:
         out = zonotope_facets_batched(rng.standard_normal((3, 6, k)))
         assert out.normals.shape == (3, math.comb(k, 5), 6)
         assert not out.full_rank.any()
+
+
+def test_batched_blocks_of_poses_agree(monkeypatch: pytest.MonkeyPatch) -> None:
+    import polycdpr.sets.zonotope as zmod
+
+    G = np.random.default_rng(4).standard_normal((50, 5, 9))
+    whole = zonotope_facets_batched(G)
+    monkeypatch.setattr(zmod, "_BLOCK_ELEMENTS", 3000)  # a few poses per block
+    blocked = zonotope_facets_batched(G)
+    np.testing.assert_array_equal(blocked.normals, whole.normals)
+    np.testing.assert_array_equal(blocked.half_widths, whole.half_widths)
+    assert blocked.full_rank.all() and blocked.valid.all()
