@@ -94,11 +94,10 @@ def h_to_v(
     eps = tolerance.lp_rtol(tol)
     failure = "no row order tried"
     for order in _ORDERS:
-        Y, R, L = _h2v(An, bs, En, es, order)
-        if Y.shape[0] == 0:
-            failure = "cdd found no point of a non-empty set"
-            continue
         try:
+            Y, R, L = _h2v(An, bs, En, es, order)
+            if Y.shape[0] == 0:
+                raise NumericalError("cdd found no point of a non-empty set")
             _check_generators(An, bs, En, es, Y, R, L, eps, "H-to-V")
             _check_edges_complete(An, bs, En, Y, R, L, eps)
         except NumericalError as exc:
@@ -176,7 +175,10 @@ def _h2v(
         lin_set=range(E.shape[0]),
         rep_type=cdd.RepType.INEQUALITY,
     )
-    gen = cdd.copy_generators(cdd.polyhedron_from_matrix(mat, row_order=order))
+    try:
+        gen = cdd.copy_generators(cdd.polyhedron_from_matrix(mat, row_order=order))
+    except RuntimeError as exc:  # cdd's "numerical inconsistency"
+        raise NumericalError(f"cdd H-to-V failed: {exc}") from exc
     G = np.array(gen.array, dtype=float).reshape(-1, d + 1)
     if G.shape[0] == 0:
         return np.zeros((0, d)), np.zeros((0, d)), np.zeros((0, d))
@@ -211,7 +213,10 @@ def _v2h(
         lin_set=range(nv + nr, gens.shape[0]),
         rep_type=cdd.RepType.GENERATOR,
     )
-    ineq = cdd.copy_inequalities(cdd.polyhedron_from_matrix(mat, row_order=order))
+    try:
+        ineq = cdd.copy_inequalities(cdd.polyhedron_from_matrix(mat, row_order=order))
+    except RuntimeError as exc:  # cdd's "numerical inconsistency"
+        raise NumericalError(f"cdd V-to-H failed: {exc}") from exc
     H = np.array(ineq.array, dtype=float).reshape(-1, d + 1)
     eq_mask = np.zeros(H.shape[0], dtype=bool)
     eq_mask[_lin(ineq.lin_set)] = True

@@ -210,13 +210,23 @@ def support_values(
     points = np.zeros((D.shape[0], n))
     if D.shape[0] == 0:
         return values, points
-    prob = _Problem(-D[0], A, b, Ae, be)
+    # Clarabel's stopping tests have absolute parts: solve in unit size, scale back
+    A, b, _ = _normalise(A, b)
+    Ae, be, _ = _normalise(Ae, be)
+    s = _scale(b, be) or 1.0
+    dn = np.linalg.norm(D, axis=1)
+    Dn = D / np.where(dn > 0, dn, 1.0)[:, None]
+    prob = _Problem(-Dn[0], A, b / s, Ae, be / s)
     for i in range(D.shape[0]):
-        status, x, _ = prob.solve(q=-D[i] if i else None)
+        status, x, _ = prob.solve(q=-Dn[i] if i else None)
         if status == "infeasible":
             raise InvalidInputError("support of an empty set is undefined (the polytope is empty)")
-        points[i] = x
-        values[i] = D[i] @ x if status == "optimal" else np.inf
+        if status == "optimal":
+            points[i] = s * x
+            values[i] = D[i] @ points[i]
+        else:
+            points[i] = x
+            values[i] = np.inf
     return values, points
 
 
@@ -251,10 +261,14 @@ def chebyshev_ball(
         rhs.append(np.array([r_max]))
     c = np.zeros(n + 1)
     c[-1] = 1.0
-    return linprog(
-        c, np.vstack(rows), np.concatenate(rhs), np.hstack([Ae, np.zeros((Ae.shape[0], 1))]), be,
+    # solved in unit size (Clarabel's stopping tests have absolute parts), scaled back
+    s = _scale(*rhs, be) or 1.0
+    res = linprog(
+        c, np.vstack(rows), np.concatenate(rhs) / s,
+        np.hstack([Ae, np.zeros((Ae.shape[0], 1))]), be / s,
         maximize=True,
     )
+    return LPResult(res.status, res.x * s, res.value * s, res.z, res.y)
 
 
 def implicit_equalities(
@@ -282,8 +296,10 @@ def implicit_equalities(
     An, bn, nz = _normalise(A, _as1d(b))
     Ae, be = _as2d(Aeq, n), _as1d(beq)
     rt = tolerance.lp_rtol(tol)
-    # a homogeneous system (all offsets 0) is a cone: t* is 0 or hits the cap of 1
-    scale = _scale(bn, be) or 1.0
+    # unit size (a homogeneous system, all offsets 0, is a cone: t* is 0 or the cap 1)
+    size = _scale(bn, be) or 1.0
+    bn, be = bn / size, be / size
+    scale = 1.0
     eps = rt * scale
     if np.any(~nz & (bn < -eps)):
         return None
@@ -358,7 +374,9 @@ def redundant_rows(
     n = A.shape[1]
     An, bn, nz = _normalise(A, _as1d(b))
     Ae, be = _as2d(Aeq, n), _as1d(beq)
-    scale = (_scale(bn, be) or 1.0)
+    size = _scale(bn, be) or 1.0
+    bn, be = bn / size, be / size  # unit size for Clarabel's absolute stopping tests
+    scale = 1.0
     eps = tolerance.lp_rtol(tol) * scale
     keep = nz | (bn < 0)
     for i in np.flatnonzero(nz):
@@ -391,6 +409,11 @@ def hull_distance(
     R, L = _as2d(R, d), _as2d(L, d)
     if V.shape[0] == 0:
         raise InvalidInputError("distance to an empty set is undefined")
+    # centred on V and of unit size for Clarabel's absolute stopping tests; scaled back
+    c = V.mean(axis=0)
+    size = float(np.abs(V - c).max()) or float(np.abs(X - c).max(initial=0.0)) or 1.0
+    V, X = (V - c) / size, (X - c) / size
+    R, L = _normalise(R, np.zeros(R.shape[0]))[0], _normalise(L, np.zeros(L.shape[0]))[0]
     nv, nr, nl = V.shape[0], R.shape[0], L.shape[0]
     nvar = nv + nr + nl + 1
     G = np.hstack([V.T, R.T, L.T])  # (d, nv+nr+nl)
@@ -416,7 +439,7 @@ def hull_distance(
             status, w, _ = prob.solve(b=np.concatenate([np.ones(1), bub]))
         if status != "optimal":
             raise NumericalError(f"hull-distance LP ended {status} (always feasible, bounded)")
-        out[i] = max(w[-1], 0.0)
+        out[i] = max(w[-1], 0.0) * size
     return out
 
 

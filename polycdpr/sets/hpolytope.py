@@ -140,8 +140,15 @@ class HPolytope(ConvexSet):
         if self._dim is None:
             if self.is_empty():
                 self._dim = -1
+            elif self._minimal is not None:
+                self._dim = self._minimal._dim_of_equalities()
             else:
-                self._dim = self.minimal()._dim_of_equalities()
+                P = self.normalized()
+                imp = _lp.implicit_equalities(P.A, P.b, P.Aeq, P.beq)
+                if imp is None:
+                    self._empty, self._dim = True, -1
+                else:
+                    self._dim = self.ambient_dim - _rank(np.vstack([P.Aeq, P.A[imp]]))
         return self._dim
 
     def _dim_of_equalities(self) -> int:
@@ -360,6 +367,10 @@ class HPolytope(ConvexSet):
         if self.is_empty():
             raise InvalidInputError("the Chebyshev centre of an empty set is undefined")
         P = self.minimal()
+        if P.A.shape[0] == 0:
+            # an affine subspace: a point (radius 0) or unbounded balls
+            basis, x_p = _orthonormal_equalities(P.Aeq, P.beq)
+            return x_p, (0.0 if basis.shape[0] == self.ambient_dim else float(np.inf))
         # P.A is already projected onto the affine hull, so its row norms are the relative ones
         res = _lp.chebyshev_ball(P.A, P.b, P.Aeq, P.beq)
         if res.status == "optimal":

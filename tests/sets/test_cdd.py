@@ -215,3 +215,15 @@ def test_facets_lost_by_default_row_order_are_recovered() -> None:
     V, _, _ = _cdd.h_to_v(A, b, np.zeros((0, 4)), np.zeros(0))
     Ah, _, _, _ = _cdd.v_to_h(V, np.zeros((0, 4)), np.zeros((0, 4)))
     assert Ah.shape[0] == _hull_facets(V).shape[0] == 17
+
+
+def test_cdd_runtime_error_becomes_numerical_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    def boom(mat: cdd.Matrix, row_order: object = None) -> object:
+        raise RuntimeError("*Error: Numerical inconsistency is found.")
+
+    monkeypatch.setattr(_cdd.cdd, "polyhedron_from_matrix", boom)
+    A = np.vstack([np.eye(3), -np.eye(3)])
+    with pytest.raises(NumericalError):
+        _cdd.h_to_v(A, np.ones(6), Z3, np.zeros(0))
+    with pytest.raises(NumericalError):
+        _cdd.v_to_h(np.eye(3), Z3, Z3)

@@ -353,3 +353,16 @@ def test_tension_scale_linear_map_keeps_all_facets() -> None:
     assert small.A.shape[0] == big.A.shape[0] == 112
     D = rng.standard_normal((20, 6))
     np.testing.assert_allclose(big.support(D), 1000 * small.support(D), rtol=1e-6)
+
+
+def test_point_and_tiny_sets() -> None:
+    pt = HPolytope(np.vstack([np.eye(2), -np.eye(2)]), [1.0, 2.0, -1.0, -2.0])
+    c, r = pt.chebyshev_center()
+    np.testing.assert_allclose(c, [1.0, 2.0], atol=1e-9)
+    assert r == 0.0 and pt.dim() == 0
+    np.testing.assert_allclose(pt.vertices, [[1.0, 2.0]], atol=1e-9)
+    tiny = box(3, 0.0, 1e-9)
+    assert tiny.dim() == 3 and tiny.minimal().A.shape[0] == 6
+    assert tiny.chebyshev_center()[1] == pytest.approx(0.5e-9, rel=1e-6)
+    assert tiny.vertices.shape == (8, 3)
+    assert tiny.contains_points([0.5e-9] * 3) and not tiny.contains_points([1.1e-9, 0, 0])

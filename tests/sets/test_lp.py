@@ -156,3 +156,19 @@ def test_support_matches_highs_random(seed: int) -> None:
         else:
             assert ref.status == 0
             assert v == pytest.approx(-ref.fun, rel=1e-6, abs=1e-6 * np.abs(b).max())
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1.0, 1e6])
+def test_lp_answers_do_not_depend_on_units(scale: float) -> None:
+    """Clarabel's absolute stopping tests must not decide tiny or huge problems."""
+    A = np.vstack([np.eye(2), -np.eye(2)])
+    b = scale * np.array([1.0, 1.0, 0.0, 0.0])
+    res = _lp.chebyshev_ball(A, b)
+    assert res.x[-1] == pytest.approx(0.5 * scale, rel=1e-7)
+    vals, _ = _lp.support_values(np.array([[1.0, 1.0], [-1.0, 2.0]]), A, b)
+    np.testing.assert_allclose(vals, [2 * scale, 2 * scale], rtol=1e-7)
+    dist = _lp.hull_distance(scale * np.array([[3.0, 0.5]]), scale * np.eye(2))
+    assert dist[0] == pytest.approx(2 * scale, rel=1e-6)  # nearest point (1, 0)
+    mask = _lp.implicit_equalities(A, b)
+    assert mask is not None and not mask.any()
+    assert not _lp.redundant_rows(A, b).any()
