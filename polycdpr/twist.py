@@ -89,16 +89,16 @@ class _Required:
     source: ConvexSet | None = None
 
     def vertices(self) -> Array:
-        """Vertices of the RTS as rows (for the twist-space test)."""
+        """Vertices of the RTS as rows (for the twist-space test and violation indices).
+
+        For a box or zonotope these are the set's own closed-form vertices
+        (``rts.vertices``: only the extreme sign patterns, so a zonotope with many
+        generators does not give 2^k points).
+        """
         if self.T is not None:
             return self.T
-        assert self.c is not None
-        G = self._gens()
-        k = G.shape[1]
-        # sign patterns as bits: vertex index b has u_g = +1 iff bit g of b is set
-        bits = (np.arange(2**k)[:, None] >> np.arange(k)[None, :]) & 1
-        U = 2.0 * bits - 1.0
-        return self.c[None, :] + U @ G.T
+        assert self.source is not None
+        return np.asarray(self.source.to_v().vertices, dtype=np.float64).reshape(-1, self.n)
 
     def _gens(self) -> Array:
         if self.G is not None:
@@ -108,15 +108,24 @@ class _Required:
         return np.diag(self.h)[:, keep]
 
     def vertex_for(self, D: Array) -> tuple[NDArray[np.int64], Array]:
-        """The maximising vertex of ``D t`` for each direction (row of D), zonotopes.
+        """A maximiser of ``D t`` over a zonotope RTS for each direction (row of D).
 
-        Returns the vertex index (sign-pattern bits, see :meth:`vertices`) and the vertex.
+        Returns the index of that point in :meth:`vertices` (``-1`` when the maximiser
+        is not unique and the chosen point is no vertex) and the point itself.
+
+        Algorithm
+        ---------
+        ``t = c + G sign(Gᵀ d)`` (the support point of a zonotope, Girard 2005).
         """
         assert self.c is not None
         G = self._gens()
         U = np.where(D @ G >= 0.0, 1.0, -1.0)
-        idx = ((U > 0) * (1 << np.arange(G.shape[1]))[None, :]).sum(axis=1)
-        return idx.astype(np.int64), self.c[None, :] + U @ G.T
+        pts = self.c[None, :] + U @ G.T
+        V = self.vertices()
+        dist = np.abs(pts[:, None, :] - V[None, :, :]).max(axis=-1)
+        near = dist.min(axis=1) <= tolerance.rtol() * max(float(np.abs(V).max(initial=0.0)), 1.0)
+        idx = np.where(near, dist.argmin(axis=1), -1)
+        return idx.astype(np.int64), pts
 
 
 @dataclass(frozen=True)

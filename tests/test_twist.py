@@ -260,6 +260,12 @@ def test_paper_fig5_configurations(paper: CableRobot) -> None:
         worst.excess if worst.limit == "max" else -worst.excess
     )
     assert any(np.allclose(worst.point, t) for t in UNIT_RTS.vertices)
+    for name in ("cable-space", "twist-space"):
+        for x in bad[name].violations:
+            np.testing.assert_allclose(UNIT_RTS.vertices[x.point_index], x.point)
+    assert {(x.constraint, x.limit) for x in bad["cable-space"].violations} == {
+        (x.constraint, x.limit) for x in bad["twist-space"].violations
+    }
     # some poses of the workspace are feasible at 1.3 m/s, some are not
     res = twist.twist_feasible(paper.jacobian(interior_grid()), UNIT_RTS, acvs)
     assert res.feasible.any() and not res.feasible.all()
