@@ -803,8 +803,10 @@ def twist_capacity(
         sees a positive required velocity, e.g. an RTS inside ker J).  The feasible
         factors form an interval ``[s_min, s_max]``; ``s_min > 0`` only for an ACVS
         that excludes ``l̇ = 0`` (a cable that must move).  When no ``s >= 0`` works
-        both are ``-inf``/``+inf`` reversed: ``s_max = -inf`` (sup of the empty set)
-        and ``s_min = +inf``.  The pose is twist feasible iff ``s_min <= 1 <= s_max``.
+        the interval is empty and reported as ``s_min = +inf``, ``s_max = -inf`` (the
+        inf and sup of the empty set).  The pose is twist feasible iff
+        ``s_min <= 1 <= s_max`` (up to the tolerance; for an ACVS containing 0,
+        ``s_min = 0`` and feasibility is ``s_max >= 1``).
 
     Algorithm
     ---------
