@@ -32,7 +32,7 @@ _MODULES = {"sets", "robot", "twist", "wrench", "workspace", "plot", "errors"}
 __all__ = sorted([*_NAMES, *_MODULES, "__version__"])
 
 if TYPE_CHECKING:
-    from polycdpr import errors, robot, sets, twist, workspace, wrench
+    from polycdpr import errors, plot, robot, sets, twist, workspace, wrench
     from polycdpr.robot import CableRobot, list_robots, load_robot
     from polycdpr.sets import Box, HPolytope, VPolytope, Zonotope, contains
 
