@@ -421,6 +421,15 @@ def zonotope_hrep(center: ArrayLike, generators: ArrayLike, tol: float | None = 
 # ---- vertices ---------------------------------------------------------------
 
 
+def _unique_sign_rows(S: FloatArray) -> FloatArray:
+    """The distinct rows of a matrix of signs in {-1, 0, 1} (exact: they are integers)."""
+    k = S.shape[1]
+    if k <= 39:  # 3^39 < 2^63: one integer per row, a 1-D unique instead of a row sort
+        codes = (S.astype(np.int64) + 1) @ (3 ** np.arange(k, dtype=np.int64))
+        return S[np.sort(np.unique(codes, return_index=True)[1])]
+    return np.unique(S.astype(np.int8), axis=0).astype(float)
+
+
 def _vertex_signs(G: FloatArray, t: float) -> NDArray[np.float64]:
     """Sign vectors s (rows) of the vertices ``G s`` of the zonotope ``G u``.
 
@@ -438,7 +447,7 @@ def _vertex_signs(G: FloatArray, t: float) -> NDArray[np.float64]:
         gaps = np.diff(np.append(bounds, bounds[0] + 2 * np.pi))
         mids = (bounds + gaps / 2)[gaps > t]
         y = np.stack([np.cos(mids), np.sin(mids)])
-        return np.unique(np.sign(G.T @ y).T, axis=0)
+        return _unique_sign_rows(np.sign(G.T @ y).T)
     normals, _, inplane = _facets(G, t)
     outer = np.where(inplane, 0.0, np.sign(normals @ G))
     count = inplane.sum(axis=1)
@@ -466,8 +475,8 @@ def _vertex_signs(G: FloatArray, t: float) -> NDArray[np.float64]:
         signs = np.repeat(outer[f][None, :], sub.shape[0], axis=0)
         signs[:, own] = sub
         pieces.append(signs)
-    half = np.unique(np.vstack(pieces), axis=0)
-    return np.unique(np.vstack([half, -half]), axis=0)
+    half = np.vstack(pieces)
+    return _unique_sign_rows(np.vstack([half, -half]))
 
 
 def _vertices(c: FloatArray, G: FloatArray, t: float) -> FloatArray:
