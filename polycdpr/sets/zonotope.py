@@ -493,6 +493,20 @@ def zonotope_vertices(
 ) -> FloatArray:
     """The vertices of the zonotope ``c + G u, u in [-1, 1]^k`` as rows (V, d).
 
+    Parameters
+    ----------
+    center : array_like, shape (d,)
+    generators : array_like, shape (d, k)
+        Generators as columns.
+    tol : float, optional
+        Relative tolerance of the zero/parallel/rank/coplanarity decisions.
+
+    Returns
+    -------
+    ndarray, shape (V, d)
+        Each vertex exactly once, each of the form ``c + G' s`` with s a sign
+        vector and G' the merged generators.
+
     Algorithm
     ---------
     Zero and parallel generators are merged, and a rank-deficient G is handled
@@ -505,6 +519,11 @@ def zonotope_vertices(
     direction in each of the 2k sectors of the normal fan (angle sort).  Signs
     are integers, so duplicates are removed exactly.  The cost follows the
     number of facets (``C(k, d-1)``), not ``2^k``.
+
+    References
+    ----------
+    G. M. Ziegler, "Lectures on Polytopes", Springer, 1995, Sect. 7.3
+    (zonotopes, their faces and normal fans as hyperplane arrangements).
     """
     c, G = _check_zonotope(center, generators)
     return _vertices(c, G, rtol(tol))
