@@ -32,6 +32,7 @@ from polycdpr.sets.base import ConvexSet
 __all__ = [
     "PoseGrid",
     "WorkspaceResult",
+    "feasible_components",
     "grid",
     "grid_edges",
     "twist_feasible_workspace",
@@ -350,24 +351,86 @@ class WorkspaceResult:
         """The connected components of the feasible poses on the grid graph.
 
         Returns a list of sorted pose-index arrays, largest component first.
+        Neighbours are grid points one step apart along one axis (:func:`grid_edges`).
 
         Algorithm
         ---------
-        The grid graph (:func:`grid_edges`, axis neighbours) restricted to feasible
-        poses, split by :func:`networkx.connected_components` (breadth-first search).
+        :func:`feasible_components`: the grid graph restricted to feasible poses,
+        with each run of consecutive feasible poses along the last axis contracted
+        to one node, split by :func:`networkx.connected_components`.
         """
-        import networkx as nx
+        return feasible_components(self._grid("components").shape, self.feasible)
 
-        g = self._grid("components")
-        feas = np.asarray(self.feasible, dtype=bool)
-        E = g.edges()
-        keep = feas[E[:, 0]] & feas[E[:, 1]]
-        G = nx.Graph()
-        G.add_nodes_from(np.flatnonzero(feas).tolist())
-        G.add_edges_from(E[keep].tolist())
-        comps = [np.array(sorted(c), dtype=np.int64) for c in nx.connected_components(G)]
-        comps.sort(key=lambda c: (-c.size, int(c[0])))
-        return comps
+
+def feasible_components(shape: Sequence[int], feasible: ArrayLike) -> list[NDArray[np.int64]]:
+    """Connected components of the True cells of a grid mask (axis neighbourhood).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The grid shape (C order).
+    feasible : (N,) bool array, N = prod(shape)
+
+    Returns
+    -------
+    list of (k,) int arrays
+        Sorted flat indices of each component, largest first (ties: smallest index).
+
+    Algorithm
+    ---------
+    Run-length contraction, then breadth-first search: along the last axis,
+    consecutive True cells form a run (labelled by a cumulative sum of run starts);
+    two runs are adjacent when some cell of one is a grid neighbour (along another
+    axis, index arithmetic with the axis stride) of a cell of the other; the graph
+    of runs (duplicate run pairs removed by ``numpy.unique`` on one int64 key) goes to
+    :func:`networkx.connected_components`.  A grid of N cells with smooth regions
+    has about N / (last axis length) runs, so the Python-level graph stays small.
+    """
+    import networkx as nx
+
+    shp = tuple(int(x) for x in shape)
+    f = np.asarray(feasible, dtype=bool).reshape(-1)
+    N = int(np.prod(shp))
+    if f.shape[0] != N:
+        raise InvalidInputError(f"feasible must have {N} entries for a grid {shp}, got {f.shape}")
+    if not f.any():
+        return []
+    F = f.reshape(shp)
+    start = F.copy()
+    start[..., 1:] &= ~F[..., :-1]
+    run = np.cumsum(start.reshape(-1)) - 1  # run label of every cell (valid where f)
+    n_runs = int(run[-1]) + 1
+    pairs = []
+    stride = 1
+    strides = []
+    for size in reversed(shp):
+        strides.append(stride)
+        stride *= size
+    strides.reverse()
+    idx = np.arange(N, dtype=np.int64).reshape(shp)
+    for ax in range(len(shp) - 1):
+        a = np.take(idx, np.arange(shp[ax] - 1), axis=ax).reshape(-1)
+        both = f[a] & f[a + strides[ax]]
+        a = a[both]
+        pairs.append(np.stack([run[a], run[a + strides[ax]]], axis=1))
+    G = nx.Graph()
+    G.add_nodes_from(range(n_runs))
+    if pairs:
+        P = np.concatenate(pairs, axis=0)
+        if P.shape[0]:
+            # one int64 key per run pair: numpy.unique on a 1-D array sorts fast
+            key = np.unique(P[:, 0] * n_runs + P[:, 1])
+            G.add_edges_from(np.stack([key // n_runs, key % n_runs], axis=1).tolist())
+    label = np.empty(n_runs, dtype=np.int64)
+    for k, comp in enumerate(nx.connected_components(G)):
+        label[list(comp)] = k
+    cells = np.flatnonzero(f)
+    lab = label[run[cells]]
+    order = np.argsort(lab, kind="stable")  # cells stay sorted within a component
+    bounds = np.flatnonzero(np.diff(lab[order])) + 1
+    comps = [np.asarray(c, dtype=np.int64) for c in np.split(cells[order], bounds)]
+    comps.sort(key=lambda c: (-c.size, int(c[0])))
+    return comps
 
 
 # --------------------------------------------------------------------------------------

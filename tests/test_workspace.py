@@ -6,6 +6,8 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
@@ -240,7 +242,7 @@ def test_workspace_bad_input(paper: CableRobot) -> None:
     with pytest.raises(InvalidInputError, match="acvs lives in"):
         workspace.twist_feasible_workspace(paper, PAPER_GRID, UNIT_RTS, box_acvs(4, 1.0))
     with pytest.raises(InvalidInputError, match="progress"):
-        workspace.twist_feasible_workspace(paper, PAPER_GRID, UNIT_RTS, progress=3)
+        workspace.twist_feasible_workspace(paper, PAPER_GRID, UNIT_RTS, progress=3)  # type: ignore[arg-type]
     cog = load_robot("cogiro")
     with pytest.raises(InvalidInputError, match="orientations"):
         workspace.twist_feasible_workspace(
@@ -257,3 +259,29 @@ def test_grid_accepts_a_scipy_rotation_stack() -> None:
     g = workspace.grid([[0.0, 1.0], [0.0, 1.0], [1.0, 2.0]], 2, orientations=R)
     assert g.shape == (2, 2, 2, 3)
     np.testing.assert_allclose(g.orientation[:3], R.as_matrix())
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    shape=st.lists(st.integers(1, 7), min_size=1, max_size=3).map(tuple),
+    seed=st.integers(0, 2**31 - 1),
+    density=st.floats(0.2, 0.8),
+)
+def test_feasible_components_match_scipy_label(shape: tuple[int, ...], seed: int,
+                                               density: float) -> None:
+    mask = np.random.default_rng(seed).random(shape) < density
+    comps = workspace.feasible_components(shape, mask.reshape(-1))
+    lab, count = ndimage.label(mask)  # axis neighbourhood: the default structure
+    assert len(comps) == count
+    got = sorted(tuple(c.tolist()) for c in comps)
+    want = sorted(tuple(np.flatnonzero(lab.reshape(-1) == k).tolist())
+                  for k in range(1, count + 1))
+    assert got == want
+    assert [c.size for c in comps] == sorted((c.size for c in comps), reverse=True)
+    for c in comps:
+        assert np.all(np.diff(c) > 0)
+
+
+def test_feasible_components_bad_input() -> None:
+    with pytest.raises(InvalidInputError, match="entries"):
+        workspace.feasible_components((3, 3), np.ones(8, dtype=bool))
