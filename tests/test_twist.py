@@ -482,7 +482,7 @@ def test_bad_input_gets_clear_errors() -> None:
     with pytest.raises(InvalidInputError, match="rts must be bounded"):
         twist.twist_feasible(J, HPolytope(np.array([[1.0, 0.0]]), np.array([1.0])), acvs)
     with pytest.raises(InvalidInputError, match="polycdpr set"):
-        twist.twist_feasible(J, np.ones(2), acvs)
+        twist.twist_feasible(J, np.ones(2), acvs)  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="one Jacobian"):
         twist.required_cable_velocity_set(np.ones((2, 3, 2)), UNIT_RTS)
     with pytest.raises(InvalidInputError, match="tol"):
