@@ -385,17 +385,21 @@ def _add_paper(sub: Any) -> None:
 
 
 def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
-    import numpy as np
-
-    from polycdpr import paper
-    from polycdpr.cli_parse import parse_grid
-
-    axes = parse_grid(args.grid, 2, np.array([[0.0, 1.0], [0.0, 1.0]]), "--grid")
+    # usage errors first: the reproduction loads matplotlib and takes seconds
+    text = args.grid.strip().lower()
+    counts = text.split("x")
+    if len(counts) != 2 or not all(c.strip().isdigit() and int(c) >= 2 for c in counts):
+        raise CommandError(f"--grid: {args.grid!r} must be NXxNY with counts >= 2, e.g. 150x110")
     if args.dpi < 20 or args.dpi > 600:
         raise CommandError(f"--dpi must be between 20 and 600, got {args.dpi}")
-    results = paper.reproduce(args.out, grid=(axes[0].size, axes[1].size), dpi=args.dpi)
+    target = Path(args.out)
+    if target.exists() and not target.is_dir():
+        raise CommandError(f"--out: {args.out!r} exists and is not a folder")
+    from polycdpr import paper
+
+    results = paper.reproduce(target, grid=(int(counts[0]), int(counts[1])), dpi=args.dpi)
     out.write(paper.format_table(results) + "\n")
-    out.write(f"figures written to {Path(args.out)}\n")
+    out.write(f"figures written to {target}\n")
     return 0 if all(r.holds for r in results) else 1
 
 

@@ -131,8 +131,9 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_out_suffix", [".npz or .csv"]),
         ("e_out_dir", ["no such folder"]),
         ("e_plot_spatial", ["planar"]),
-        ("e_paper_out", ["afile"]),
+        ("e_paper_out", ["afile", "not a folder"]),
         ("e_paper_dpi", ["--dpi"]),
+        ("e_paper_grid", ["--grid", "NXxNY"]),
     ],
 )
 def test_error_messages_say_what_is_wrong(runs, name: str, words: list[str]) -> None:  # type: ignore[no-untyped-def]
