@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -64,7 +64,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-Method = Literal["cable-space", "twist-space", "lp"]
 
 
 # --------------------------------------------------------------------------------------
