@@ -217,7 +217,7 @@ def _fig3(robot: Any, rts: Any, acvs: Any, dpi: int, out: Path, tally: _Tally
     J = robot.jacobian(np.array(FIG3_POSE))
     tally.single(J, rts, acvs)
     rcvs = twist.required_cable_velocity_set(J, rts)
-    V = np.asarray(rcvs.vertices)
+    V = np.asarray(rcvs.to_v().vertices)
     labels = [rf"$\dot l_{i}$ (m/s)" for i in (1, 2, 3)]
     fig = Figure(figsize=(13.0, 7.6), layout="constrained")
     import mpl_toolkits.mplot3d  # noqa: F401
