@@ -264,25 +264,72 @@ def _check_edges_complete(
 
     Rp, rok = unit(proj(R))
     Rp = Rp[rok]
+    n = Y.shape[0]
     tight = (b[:, None] - A @ Y.T) <= eps  # (m, n)
     Yp = proj(Y)
-    zero_e = np.zeros(E.shape[0])
-    close = np.sqrt(eps)
-    for u in range(Y.shape[0]):
+
+    def dirs_from(us: NDArray[np.intp]) -> Array:
+        """Unit directions from the vertices ``us`` to every vertex, then the rays."""
+        diff = Yp[None, :, :] - Yp[us][:, None, :]  # (len(us), n, d)
+        dn = np.linalg.norm(diff, axis=2)
+        out = diff / np.where(dn > eps, dn, np.inf)[:, :, None]  # zero row for u itself
+        if Rp.shape[0]:
+            out = np.concatenate([out, np.broadcast_to(Rp, (len(us), *Rp.shape))], axis=1)
+        return out
+
+    close2 = eps  # squared distance between unit vectors: an angle of about sqrt(eps)
+    todo = np.ones(n, dtype=bool)
+    counts = tight.sum(axis=0)
+    if E.shape[0] == 0 and Q.shape[0] == 0:
+        # simple vertices (exactly d tight rows, independent): the edges leave along the
+        # columns of -A_T^{-1}; all of them at once
+        simple = np.flatnonzero(counts == d)
+        if simple.size:
+            idx = np.argsort(~tight[:, simple], axis=0, kind="stable")[:d].T  # (ns, d)
+            AT = A[idx]  # (ns, d, d)
+            sv = np.linalg.svd(AT, compute_uv=False)
+            ok = sv[:, -1] > np.sqrt(eps) * sv[:, 0]
+            simple, AT = simple[ok], AT[ok]
+            if simple.size:
+                rays = -np.linalg.inv(AT).transpose(0, 2, 1)  # rows are the edge directions
+                rays /= np.linalg.norm(rays, axis=2)[:, :, None]
+                chunk = max(1, 4_000_000 // ((n + Rp.shape[0]) * d))  # bounded memory
+                for start in range(0, simple.size, chunk):
+                    sl = slice(start, start + chunk)
+                    cos = np.einsum("sjd,skd->sjk", rays[sl], dirs_from(simple[sl]))
+                    if np.any(2.0 - 2.0 * cos.max(axis=2) > close2):
+                        raise NumericalError(
+                            "cdd H-to-V: an edge leaves a vertex towards no found vertex or "
+                            "ray (a vertex was dropped)"
+                        )
+                todo[simple] = False
+    pe = E.shape[0]
+    for u in np.flatnonzero(todo):
+        # the tangent cone {y : A_T y <= 0, E y = 0} as cdd rows [0 | -A]
         rows = A[tight[:, u]]
-        _, Rc, Lc = _h2v(rows, np.zeros(rows.shape[0]), E, zero_e, None)
-        if Lc.shape[0] > Q.shape[0]:
+        arr = np.zeros((pe + rows.shape[0], d + 1))
+        arr[:pe, 1:] = -E
+        arr[pe:, 1:] = -rows
+        mat = cdd.matrix_from_array(
+            arr,  # type: ignore[arg-type]  # cdd accepts 2-D numpy arrays
+            lin_set=range(pe),
+            rep_type=cdd.RepType.INEQUALITY,
+        )
+        try:
+            gen = cdd.copy_generators(cdd.polyhedron_from_matrix(mat))
+        except RuntimeError as exc:
+            raise NumericalError(f"cdd failed on a tangent cone: {exc}") from exc
+        G = np.array(gen.array, dtype=float).reshape(-1, d + 1)
+        is_line = np.zeros(G.shape[0], dtype=bool)
+        is_line[_lin(gen.lin_set)] = True
+        if is_line.sum() > Q.shape[0]:
             raise NumericalError("cdd H-to-V: a returned point is not on a minimal face")
-        rays, ok = unit(proj(Rc))
+        rays, ok = unit(proj(G[(G[:, 0] == 0.0) & ~is_line, 1:]))
         rays = rays[ok]
         if rays.shape[0] == 0:
             continue
-        dirs, dok = unit(Yp - Yp[u])
-        cand = np.vstack([dirs[dok], Rp])
-        if cand.shape[0] == 0:
-            raise NumericalError("cdd H-to-V: an edge leaves a vertex towards no found vertex")
-        gap = 2.0 - 2.0 * (rays @ cand.T).max(axis=1)  # squared distance of unit vectors
-        if gap.max() > close * close:
+        gap = 2.0 - 2.0 * (rays @ dirs_from(np.array([u]))[0].T).max(axis=1, initial=-1.0)
+        if gap.max() > close2:
             raise NumericalError(
                 "cdd H-to-V: an edge leaves a vertex towards no found vertex or ray "
                 "(a vertex was dropped)"
