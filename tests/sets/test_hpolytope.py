@@ -366,3 +366,29 @@ def test_point_and_tiny_sets() -> None:
     assert tiny.chebyshev_center()[1] == pytest.approx(0.5e-9, rel=1e-6)
     assert tiny.vertices.shape == (8, 3)
     assert tiny.contains_points([0.5e-9] * 3) and not tiny.contains_points([1.1e-9, 0, 0])
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 100_000), st.integers(2, 4), st.integers(1, 3))
+def test_rank_deficient_maps_give_flat_images(seed: int, n: int, p: int) -> None:
+    """Image under M (p x n) of rank r < p: dimension r, equalities, nothing off range(M)."""
+    rng = np.random.default_rng(seed)
+    p = p + 1  # at least 2 rows, so that rank r <= p - 1 leaves room
+    r = int(rng.integers(1, min(p, n + 1)))
+    if r >= p:
+        r = p - 1
+    M = rng.standard_normal((p, r)) @ rng.standard_normal((r, n)) * rng.uniform(0.1, 10)
+    P, _ = random_polytope(seed, n, 2 * n)
+    img = P.linear_map(M)
+    assert img.dim() == r
+    assert img.Aeq.shape[0] >= p - r
+    inside = P.vertices @ M.T
+    lam = rng.dirichlet(np.ones(inside.shape[0]), 50)
+    assert img.contains_points(lam @ inside).all()
+    # a normal of range(M) moves every point off the image
+    U = np.linalg.svd(M)[0]
+    off = lam[:5] @ inside + 1e-3 * np.abs(inside).max() * U[:, -1]
+    assert not img.contains_points(off).any()
+    D = rng.standard_normal((8, p))
+    np.testing.assert_allclose(img.support(D), (D @ inside.T).max(axis=1),
+                               rtol=1e-6, atol=1e-7 * np.abs(inside).max())
