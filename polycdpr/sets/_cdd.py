@@ -124,9 +124,12 @@ def v_to_h(
     half-space).
 
     Verification: every generator must satisfy every output row and every
-    inequality must touch the set (soundness); and the vertices of the output,
-    computed back by cdd, must be points of the input set (completeness: a
-    dropped facet shows up as a vertex outside the input).  On failure cdd is
+    inequality must touch the set (soundness); and no facet may be missing
+    (completeness): for a full-dimensional bounded set, the found facets are
+    the vertices of the polar set and are checked there like an H-to-V answer
+    (every polar edge must end at a found polar vertex); otherwise, or if that
+    shortcut fails, the vertices of the output, computed back by cdd, must be
+    points of the input set (a dropped facet shows up as a vertex outside).  On failure cdd is
     re-run with other row orders before giving up.
 
     Raises
@@ -146,7 +149,8 @@ def v_to_h(
         try:
             A, b, Aeq, beq = _v2h(Y, Rn, Ln, order)
             _check_generators(A, b, Aeq, beq, Y, Rn, Ln, eps, "V-to-H", require_tight=True)
-            _check_points_generated(A, b, Aeq, beq, Y, Rn, Ln, eps)
+            if not _facets_complete_by_polar(A, b, Aeq, Y, Rn, Ln, eps):
+                _check_points_generated(A, b, Aeq, beq, Y, Rn, Ln, eps)
         except NumericalError as exc:
             failure = str(exc)
             continue
@@ -348,6 +352,35 @@ def _check_rows_valid(
     rhs = np.concatenate([bh, eh, -eh])
     if np.any(h > rhs + eps * np.maximum(1.0, np.abs(rhs))):
         raise NumericalError("the vertices miss part of the set (a hull facet cuts the input)")
+
+
+def _facets_complete_by_polar(
+    A: Array, b: Array, E: Array, Y: Array, R: Array, L: Array, eps: float
+) -> bool:
+    """Completeness of a full-dimensional bounded V-to-H answer through the polar.
+
+    With the origin strictly inside ``P = conv(Y)``, the facets ``a·y <= b`` of P are
+    the vertices ``a / b`` of the polar ``{z : Y z <= 1}``, so a dropped facet is a
+    dropped polar vertex, which :func:`_check_edges_complete` detects at the cost
+    of small tangent-cone problems instead of a second full conversion.  Returns
+    False when the shortcut does not apply or does not verify (the caller then
+    converts back); never accepts an incomplete answer.
+    """
+    if E.shape[0] or R.shape[0] or L.shape[0] or A.shape[0] == 0 or np.any(b <= eps):
+        return False
+    Z = A / b[:, None]
+    s = float(np.linalg.norm(Z, axis=1).max())
+    ny = np.linalg.norm(Y, axis=1)
+    keep = ny > eps
+    d = Y.shape[1]
+    try:
+        _check_edges_complete(
+            Y[keep] / ny[keep, None], 1.0 / (ny[keep] * s), np.zeros((0, d)), Z / s,
+            np.zeros((0, d)), np.zeros((0, d)), eps,
+        )
+    except NumericalError:
+        return False
+    return True
 
 
 def _check_points_generated(
