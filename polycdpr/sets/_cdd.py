@@ -387,6 +387,14 @@ def _check_points_generated(
     A: Array, b: Array, E: Array, e: Array, Y: Array, R: Array, L: Array, eps: float
 ) -> None:
     """The generators of {A y <= b, E y = e} (by cdd) lie in conv(Y) + cone(R) + span(L)."""
+    d = Y.shape[1]
+    if A.shape[0] + E.shape[0] == 0:
+        # no row: the whole space, which the input is iff its cone is all of R^d
+        I = np.eye(d)
+        far = float(_lp.hull_distance(np.vstack([I, -I]), np.zeros((1, d)), R, L).max())
+        if far > eps:
+            raise NumericalError("the H-representation is the whole space but the set is not")
+        return
     Y2, R2, L2 = _h2v(A, b, E, e, None)
     if Y2.shape[0] == 0:
         raise NumericalError("the H-representation found for a non-empty set is empty")

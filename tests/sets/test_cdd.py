@@ -227,3 +227,20 @@ def test_cdd_runtime_error_becomes_numerical_error(monkeypatch: pytest.MonkeyPat
         _cdd.h_to_v(A, np.ones(6), Z3, np.zeros(0))
     with pytest.raises(NumericalError):
         _cdd.v_to_h(np.eye(3), Z3, Z3)
+
+
+def test_whole_space_from_generators() -> None:
+    for R, L in ((Z3, np.eye(3)), (np.vstack([np.eye(3), -np.ones((1, 3))]), Z3)):
+        A, _, Aeq, _ = _cdd.v_to_h(np.array([[1.0, 2.0, 3.0]]), R, L)
+        assert A.shape[0] == 0 and Aeq.shape[0] == 0
+
+
+def test_polar_shortcut_detects_a_dropped_facet() -> None:
+    rng = np.random.default_rng(0)
+    G = rng.standard_normal((4, 6))
+    Y = np.array(list(itertools.product([-1.0, 1.0], repeat=6))) @ G.T
+    Y = Y / np.linalg.norm(Y, axis=1).max()
+    A, b, E, _ = _cdd._v2h(Y, np.zeros((0, 4)), np.zeros((0, 4)), None)
+    Z4 = np.zeros((0, 4))
+    assert _cdd._facets_complete_by_polar(A, b, E, Y, Z4, Z4, 1e-7)
+    assert not _cdd._facets_complete_by_polar(A[1:], b[1:], E, Y, Z4, Z4, 1e-7)
