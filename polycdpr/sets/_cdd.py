@@ -390,8 +390,8 @@ def _check_points_generated(
     d = Y.shape[1]
     if A.shape[0] + E.shape[0] == 0:
         # no row: the whole space, which the input is iff its cone is all of R^d
-        I = np.eye(d)
-        far = float(_lp.hull_distance(np.vstack([I, -I]), np.zeros((1, d)), R, L).max())
+        axes = np.vstack([np.eye(d), -np.eye(d)])
+        far = float(_lp.hull_distance(axes, np.zeros((1, d)), R, L).max())
         if far > eps:
             raise NumericalError("the H-representation is the whole space but the set is not")
         return
