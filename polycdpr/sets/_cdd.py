@@ -61,12 +61,13 @@ def h_to_v(
     recession cone (soundness); and, converting the answer back with cdd,
     every facet of ``conv(V) + cone(R) + span(L)`` must be valid for the input
     (completeness: a missing vertex shows up as a facet that cuts the input).
-    On failure cdd is re-run with other row orders before giving up.
+    On failure cdd is re-run with other row orders and in a rotated frame
+    before giving up.
 
     Raises
     ------
     NumericalError
-        When no row order gives an answer that verifies within ``lp_rtol(tol)``
+        When no attempt gives an answer that verifies within ``lp_rtol(tol)``
         of the set's scale.
     """
     d = A.shape[1]
@@ -91,19 +92,25 @@ def h_to_v(
     s = _lp._scale(b0) or 1.0
     # the problem in the unit coordinates y = (x - x0) / s
     bs, es = b0 / s, (en - En @ x0) / s
-    eps = tolerance.lp_rtol(tol)
-    failure = "no row order tried"
-    for order in _ORDERS:
+    Y, R, L = _verified_h2v(An, bs, En, es, tolerance.lp_rtol(tol))
+    return x0 + s * Y, R, L
+
+
+def _verified_h2v(A: Array, b: Array, E: Array, e: Array, eps: float) -> tuple[Array, Array, Array]:
+    """H-to-V of a conditioned problem, checked; retried over row orders and rotations."""
+    failure = "nothing tried"
+    for order, Q in _attempts(A.shape[1]):
         try:
-            Y, R, L = _h2v(An, bs, En, es, order)
+            Y, R, L = _h2v(A @ Q, b, E @ Q, e, order)
+            Y, R, L = Y @ Q.T, R @ Q.T, L @ Q.T
             if Y.shape[0] == 0:
                 raise NumericalError("cdd found no point of a non-empty set")
-            _check_generators(An, bs, En, es, Y, R, L, eps, "H-to-V")
-            _check_edges_complete(An, bs, En, Y, R, L, eps)
+            _check_generators(A, b, E, e, Y, R, L, eps, "H-to-V")
+            _check_edges_complete(A, b, E, Y, R, L, eps)
         except NumericalError as exc:
             failure = str(exc)
             continue
-        return x0 + s * Y, R, L
+        return Y, R, L
     raise NumericalError(f"cdd H-to-V did not verify under any row order: {failure}")
 
 
@@ -129,8 +136,9 @@ def v_to_h(
     the vertices of the polar set and are checked there like an H-to-V answer
     (every polar edge must end at a found polar vertex); otherwise, or if that
     shortcut fails, the vertices of the output, computed back by cdd, must be
-    points of the input set (a dropped facet shows up as a vertex outside).  On failure cdd is
-    re-run with other row orders before giving up.
+    points of the input set (a dropped facet shows up as a vertex outside).
+    On failure cdd is re-run with other row orders and in a rotated frame
+    before giving up.
 
     Raises
     ------
@@ -144,10 +152,11 @@ def v_to_h(
     Y = Y / s
     Rn, Ln = _unit_rows(R), _unit_rows(L)
     eps = tolerance.lp_rtol(tol)
-    failure = "no row order tried"
-    for order in _ORDERS:
+    failure = "nothing tried"
+    for order, Q in _attempts(Y.shape[1]):
         try:
-            A, b, Aeq, beq = _v2h(Y, Rn, Ln, order)
+            A, b, Aeq, beq = _v2h(Y @ Q, Rn @ Q, Ln @ Q, order)
+            A, Aeq = A @ Q.T, Aeq @ Q.T
             _check_generators(A, b, Aeq, beq, Y, Rn, Ln, eps, "V-to-H", require_tight=True)
             if not _facets_complete_by_polar(A, b, Aeq, Y, Rn, Ln, eps):
                 _check_points_generated(A, b, Aeq, beq, Y, Rn, Ln, eps)
@@ -166,6 +175,15 @@ _ORDERS: tuple[cdd.RowOrderType | None, ...] = (
     cdd.RowOrderType.MIN_CUTOFF,
     cdd.RowOrderType.LEX_MAX,
 )
+
+
+def _attempts(d: int) -> list[tuple[cdd.RowOrderType | None, Array]]:
+    """(row order, rotation) pairs to try: the row orders unrotated, then two of them
+    in a fixed random rotation (floating-point DD is sensitive to both; the same
+    rotation every time keeps results reproducible)."""
+    Q = np.linalg.qr(np.random.default_rng(1234567).standard_normal((d, d)))[0]
+    eye = np.eye(d)
+    return [(o, eye) for o in _ORDERS] + [(_ORDERS[0], Q), (_ORDERS[1], Q)]
 
 
 def _h2v(
@@ -395,9 +413,7 @@ def _check_points_generated(
         if far > eps:
             raise NumericalError("the H-representation is the whole space but the set is not")
         return
-    Y2, R2, L2 = _h2v(A, b, E, e, None)
-    if Y2.shape[0] == 0:
-        raise NumericalError("the H-representation found for a non-empty set is empty")
+    Y2, R2, L2 = _verified_h2v(A, b, E, e, eps)
     if L.shape[0] == 0 and R.shape[0] == 0:
         if L2.shape[0] or R2.shape[0]:
             raise NumericalError("the H-representation of a bounded set is unbounded")
