@@ -25,8 +25,14 @@ Functions (all take plain numpy arrays; rows of ``A`` need not be normalised):
 ``is_positively_spanning(A, Aeq=None) -> bool``
     Whether ``{y : A y <= 0, Aeq y = 0} = {0}`` (the H-polytope is bounded).
 
-Results are accurate to Clarabel's tolerance (relative errors of a few 1e-9):
-predicates fed by them must use :func:`polycdpr.sets.tolerance.lp_rtol`.
+Every problem is solved by Clarabel first (called directly, reusing its
+factorisation across directions or points where only a vector changes).  If
+Clarabel stops without a verdict (e.g. "almost solved" on an ill-posed flat
+set), HiGHS (through scipy) is asked for a second opinion; only if both fail is
+it a :class:`~polycdpr.errors.NumericalError`.  "Infeasible" and "unbounded"
+are answers, not errors.  Results are accurate to Clarabel's tolerance
+(relative errors of a few 1e-9): predicates fed by them must use
+:func:`polycdpr.sets.tolerance.lp_rtol`.
 """
 
 from __future__ import annotations
@@ -124,8 +130,10 @@ class _Problem:
         # Clarabel needs at least one constraint row; 0·x <= 1 is harmless.
         if self.p + self.m == 0:
             A_ub, b_ub, self.m = np.zeros((1, n)), np.ones(1), 1
-        A = _dense_csc(np.vstack([A_eq, A_ub]))
+        self.A = np.vstack([A_eq, A_ub])
+        A = _dense_csc(self.A)
         self.b = np.concatenate([b_eq, b_ub])
+        self.q = q
         cones = []
         if self.p:
             cones.append(clarabel.ZeroConeT(self.p))
@@ -138,15 +146,47 @@ class _Problem:
         if q is not None or b is not None:
             kw: dict[str, Array] = {}
             if q is not None:
-                kw["q"] = q
+                kw["q"] = self.q = q
             if b is not None:
-                kw["b"] = b
+                kw["b"] = self.b = b
             self.solver.update(**kw)
         sol = self.solver.solve()
         status = _STATUS.get(sol.status)
         if status is None:
-            raise NumericalError(f"Clarabel did not solve the LP: status {sol.status}")
+            return self._second_opinion(str(sol.status))
         return status, np.asarray(sol.x, dtype=float), np.asarray(sol.z, dtype=float)
+
+    def _second_opinion(self, clarabel_status: str) -> tuple[Status, Array, Array]:
+        """HiGHS (simplex) on the same data when Clarabel stops short of a verdict.
+
+        Clarabel's "almost solved" ends on ill-posed but legitimate LPs (e.g. flat
+        sets whose equalities come out of cdd); a simplex method settles them.  Only
+        if HiGHS fails too is it a :class:`NumericalError`.  Multipliers follow
+        Clarabel's sign convention (``z = -marginals``); for an unbounded LP no ray
+        is available and ``x`` is zero.
+        """
+        from scipy.optimize import linprog as highs
+
+        p = self.p
+        res = highs(
+            self.q, A_ub=self.A[p:] if self.m else None, b_ub=self.b[p:] if self.m else None,
+            A_eq=self.A[:p] if p else None, b_eq=self.b[:p] if p else None,
+            bounds=(None, None), method="highs",
+        )
+        if res.status == 0:
+            z = np.concatenate([
+                -np.asarray(res.eqlin.marginals) if p else np.zeros(0),
+                -np.asarray(res.ineqlin.marginals) if self.m else np.zeros(0),
+            ])
+            return "optimal", np.asarray(res.x, dtype=float), z
+        if res.status in (2, 3):
+            return ("infeasible" if res.status == 2 else "unbounded"), np.zeros(self.n), np.zeros(
+                self.p + self.m
+            )
+        raise NumericalError(
+            f"Clarabel did not solve the LP (status {clarabel_status}) and HiGHS neither "
+            f"({res.message})"
+        )
 
 
 def linprog(

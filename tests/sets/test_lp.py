@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -46,7 +48,7 @@ def test_linprog_statuses() -> None:
     assert res.status == "optimal" and res.x.sum() == pytest.approx(1.0, rel=1e-8)
 
 
-def test_solver_failure_raises_numerical_error(monkeypatch: pytest.MonkeyPatch) -> None:
+def _starve_clarabel(monkeypatch: pytest.MonkeyPatch) -> None:
     settings_fn = _lp._settings
 
     def starved() -> object:
@@ -55,6 +57,33 @@ def test_solver_failure_raises_numerical_error(monkeypatch: pytest.MonkeyPatch) 
         return s
 
     monkeypatch.setattr(_lp, "_settings", starved)
+
+
+def test_clarabel_short_of_a_verdict_gets_a_second_opinion(monkeypatch: pytest.MonkeyPatch) -> None:
+    _starve_clarabel(monkeypatch)
+    rng = np.random.default_rng(0)
+    A = np.vstack([rng.standard_normal((30, 5)), np.eye(5), -np.eye(5)])
+    b = np.concatenate([np.ones(30), 3 * np.ones(10)])
+    c = rng.standard_normal(5)
+    res = _lp.linprog(c, A, b)
+    ref = scipy_linprog(c, A_ub=A, b_ub=b, bounds=[(None, None)] * 5, method="highs")
+    assert res.status == "optimal" and res.value == pytest.approx(ref.fun, rel=1e-9)
+    # multipliers in Clarabel's convention: c + A^T z = 0, z >= 0
+    np.testing.assert_allclose(c + A.T @ res.z, 0.0, atol=1e-9)
+    assert res.z.min() >= -1e-12
+    assert _lp.linprog(np.ones(1), np.array([[1.0], [-1.0]]), np.array([0.0, -1.0])).status == (
+        "infeasible"
+    )
+
+
+def test_solver_failure_raises_numerical_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    _starve_clarabel(monkeypatch)
+    import scipy.optimize
+
+    def failing(*args: object, **kwargs: object) -> object:
+        return SimpleNamespace(status=4, message="numerical difficulties")
+
+    monkeypatch.setattr(scipy.optimize, "linprog", failing)
     rng = np.random.default_rng(0)
     A = rng.standard_normal((30, 5))
     with pytest.raises(NumericalError):
