@@ -158,7 +158,8 @@ class HPolytope(ConvexSet):
         """Which rows of ``X`` satisfy every constraint, within ``rtol(tol)``.
 
         A row ``a·x <= b`` (normalised to ``||a|| = 1``) holds when
-        ``a·x - b <= tol * max(|b|, ||x||)``; equalities likewise with ``|.|``.
+        ``a·x - b <= tol * max(||x||, max_j |b_j|)`` (the point's and the set's
+        magnitudes); equalities likewise with ``|.|``.
         Returns an (N,) bool array, or a bool for a single point (d,).
         """
         P, single = as_points("X", X, self.ambient_dim)
@@ -442,17 +443,20 @@ def _unit_or_flag(A: Array, b: Array, *, equality: bool) -> tuple[Array, Array]:
 
 
 def _satisfies(A: Array, b: Array, Aeq: Array, beq: Array, X: Array, rt: float) -> Any:
-    """Vectorised membership with normalised rows and relative scale."""
-    xn = np.linalg.norm(X, axis=1)  # (N,)
+    """Vectorised membership with normalised rows and a relative scale.
+
+    The scale of a comparison is ``max(||x||, max |b|)`` over the normalised
+    rows: the magnitude of the point and of the set's own offsets, so that the
+    rounding error of a computed representation (which is relative to the
+    set's size, not to the point) is tolerated even for points near the origin.
+    """
+    An, bn, _ = _lp._normalise(A, b)
+    En, en, _ = _lp._normalise(Aeq, beq)
+    size = _lp._scale(bn, en)
+    thr = rt * np.maximum(np.maximum(np.linalg.norm(X, axis=1), size), tolerance.TINY)
     ok = np.ones(X.shape[0], dtype=bool)
-    for M, v, eq in ((A, b, False), (Aeq, beq, True)):
-        if M.shape[0] == 0:
-            continue
-        nrm = np.linalg.norm(M, axis=1)
-        nz = nrm > 0
-        d = np.where(nz, nrm, 1.0)
-        r = (X @ (M / d[:, None]).T) - (v / d)  # (N, m)
-        thr = rt * np.maximum(np.maximum(np.abs(v / d)[None, :], xn[:, None]), tolerance.TINY)
-        good = np.abs(r) <= thr if eq else r <= thr
-        ok &= good.all(axis=1)
+    if An.shape[0]:
+        ok &= (X @ An.T - bn <= thr[:, None]).all(axis=1)
+    if En.shape[0]:
+        ok &= (np.abs(X @ En.T - en) <= thr[:, None]).all(axis=1)
     return ok
