@@ -168,10 +168,11 @@ def v_to_h(
     raise NumericalError(f"cdd V-to-H did not verify under any row order: {failure}")
 
 
-#: cdd's default (lexicographic) order first; the others are tried when it fails
+#: row orders tried in turn; MAX_INDEX first, as it was the fastest on the benchmark's
+#: zonotope and no less reliable than cdd's default (LEX_MIN) on random polytopes
 _ORDERS: tuple[cdd.RowOrderType | None, ...] = (
-    None,
     cdd.RowOrderType.MAX_INDEX,
+    None,
     cdd.RowOrderType.MIN_CUTOFF,
     cdd.RowOrderType.LEX_MAX,
 )
@@ -338,7 +339,9 @@ def _check_edges_complete(
             rep_type=cdd.RepType.INEQUALITY,
         )
         try:
-            gen = cdd.copy_generators(cdd.polyhedron_from_matrix(mat))
+            gen = cdd.copy_generators(
+                cdd.polyhedron_from_matrix(mat, row_order=cdd.RowOrderType.MAX_INDEX)
+            )
         except RuntimeError as exc:
             raise NumericalError(f"cdd failed on a tangent cone: {exc}") from exc
         G = np.array(gen.array, dtype=float).reshape(-1, d + 1)

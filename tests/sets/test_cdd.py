@@ -204,8 +204,8 @@ def test_dropped_facet_is_detected(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_facets_lost_by_default_row_order_are_recovered() -> None:
-    """Regression: cdd's default order lost 3 of 17 facets of this 4-D polytope after
-    centring; the completeness check detects it and another row order is used."""
+    """Regression: cdd's default row order loses 3 of the 17 facets of this 4-D polytope
+    after centring; whichever order is tried first, the answer must be complete."""
     rng = np.random.default_rng(2289)
     A = rng.standard_normal((12, 4))
     A /= np.linalg.norm(A, axis=1)[:, None]
