@@ -26,7 +26,7 @@ Two interchangeable backends, as in :mod:`polycdpr.twist`:
   the set ``Q = -(RWS + w_e)`` (Guay et al. 2014, Ruiz et al. 2015): a distance in
   wrench space, **in mixed units** (newtons along force directions, newton-metres
   along moment directions; the Euclidean norm of ``[f, μ]``).
-* ``"tension-space"``: one LP per pose in tension space (Clarabel, through
+* ``"tension-space"``: one LP per pose and RWS vertex in tension space (Clarabel, through
   :mod:`polycdpr.sets._lp`): the largest ``s`` such that every vertex ``w_j`` of the
   RWS is balanced by tensions at least ``s`` away from every tension limit.  Its
   margin is that ``s``, **in newtons of cable tension**: a different quantity from
@@ -656,11 +656,11 @@ def _range_basis(Wk: Array, rt: float) -> tuple[Array, Array]:
 def _tension_lp(
     Wk: Array, targets: Array, ten: _Tensions, rt: float
 ) -> tuple[float, Array, Array, Array]:
-    """``max s`` s.t. ``W τ_j = targets_j``, ``A τ_j + s <= b``, ``Aeq τ_j = beq`` for all j.
+    """For each target ``w_j``: ``max s_j`` s.t. ``W τ = w_j``, ``A τ + s_j <= b``, ``Aeq τ = beq``.
 
-    Returns ``(s, τ (K, m), per-vertex slack (K,), per-vertex range residual (K,))``.
-    Targets outside range(W) (beyond ``rt``) make the LP infeasible; they are reported
-    through the residual and ``s = -max residual`` without calling the solver.
+    Returns ``(min_j s_j, τ (K, m), s (K,), range residual (K,))``.  Targets outside
+    range(W) (beyond ``rt``) make the LP infeasible; they are reported through the
+    residual and ``s = -max residual`` without calling the solver.
     """
     from polycdpr.sets import _lp
 
@@ -671,37 +671,31 @@ def _tension_lp(
     scale = max(float(np.abs(targets).max(initial=0.0)), float(np.abs(Wk).max()) * ten.magnitude())
     if np.any(resid > rt * max(scale, tolerance.TINY)):
         return -float(resid.max()), np.zeros((K, m)), np.full(K, -np.inf), resid
-    # independent equality rows: project the equations onto range(W)
+    # independent equality rows: the equations projected onto range(W); tensions in units
+    # of the tension set's magnitude, so that the interior-point method sees numbers near 1
+    unit = max(ten.magnitude(), tolerance.TINY)
     E = Ur.T @ Wk  # (r, m)
-    e = targets @ Ur  # (K, r)
-    r, R, p = E.shape[0], ten.A.shape[0], ten.Aeq.shape[0]
-    nv = K * m + 1
-    A_ub = np.zeros((K * R, nv))
-    b_ub = np.tile(ten.b, K)
-    A_eq = np.zeros((K * (r + p), nv))
-    b_eq = np.concatenate([np.concatenate([e[j], ten.beq]) for j in range(K)])
-    for j in range(K):
-        cols = slice(j * m, (j + 1) * m)
-        A_ub[j * R : (j + 1) * R, cols] = ten.A
-        A_ub[j * R : (j + 1) * R, -1] = 1.0
-        A_eq[j * (r + p) : j * (r + p) + r, cols] = E
-        A_eq[j * (r + p) + r : (j + 1) * (r + p), cols] = ten.Aeq
+    e = targets @ Ur / unit  # (K, r)
+    r, R = E.shape[0], ten.A.shape[0]
+    A_eq = np.hstack([np.vstack([E, ten.Aeq]), np.zeros((r + ten.Aeq.shape[0], 1))])
     # s is capped so the LP stays bounded even for a tension set of zero width
-    cap = np.zeros((1, nv))
-    cap[0, -1] = 1.0
-    A_ub = np.vstack([A_ub, cap])
-    b_ub = np.concatenate([b_ub, [max(ten.magnitude(), 1.0)]])
-    cost = np.zeros(nv)
-    cost[-1] = 1.0
-    res = _lp.linprog(cost, A_ub, b_ub, A_eq, b_eq, maximize=True)
-    if res.status != "optimal":
-        raise NumericalError(
-            f"tension-space LP ended {res.status!r}; with a free margin s it is always "
-            "feasible and bounded for wrenches in range(W)"
+    A_ub = np.vstack([np.hstack([ten.A, np.ones((R, 1))]), np.eye(1, m + 1, m)])
+    b_ub = np.concatenate([ten.b / unit, [1.0]])
+    cost = np.eye(1, m + 1, m)[0]
+    tau = np.zeros((K, m))
+    s = np.zeros(K)
+    for j in range(K):
+        res = _lp.linprog(
+            cost, A_ub, b_ub, A_eq, np.concatenate([e[j], ten.beq / unit]), maximize=True
         )
-    tau = res.x[:-1].reshape(K, m)
-    per = (ten.b[None, :] - tau @ ten.A.T).min(axis=1, initial=np.inf)
-    return float(res.x[-1]), tau, per, resid
+        if res.status != "optimal":
+            raise NumericalError(
+                f"tension-space LP ended {res.status!r}; with a free margin s it is always "
+                "feasible and bounded for wrenches in range(W)"
+            )
+        tau[j] = res.x[:-1] * unit
+        s[j] = res.x[-1] * unit
+    return float(s.min(initial=np.inf)), tau, s, resid
 
 
 def _tension_space(
@@ -713,9 +707,11 @@ def _tension_space(
     ---------
     Every required wrench of a convex RWS is a convex combination of its vertices,
     and so are the tensions that balance them, so checking the vertices ``w_j``
-    suffices (Bouchard et al. 2010).  One Clarabel LP per pose stacks the vertices:
-    ``max s`` s.t. ``W τ_j = -(w_j + w_e)``, ``a_i·τ_j + s <= b_i`` (unit rows of the
-    tension set; ``lo + s <= τ_j <= hi - s`` for a box).  The margin ``s`` is in
+    suffices (Bouchard et al. 2010).  One small Clarabel LP per pose and vertex:
+    ``max s_j`` s.t. ``W τ = -(w_j + w_e)``, ``a_i·τ + s_j <= b_i`` (unit rows of the
+    tension set; ``lo + s_j <= τ <= hi - s_j`` for a box), and ``s = min_j s_j``.
+    (Stacking the vertices into one LP gives the same ``s`` but was two orders of
+    magnitude slower in Clarabel for the 64 vertices of a 6-D box.)  The margin ``s`` is in
     newtons of tension (see the module docstring); the equations are first reduced to
     range(W) (SVD), and a required wrench outside range(W) gives ``s = -`` its
     distance to range(W).  Results carry the solver's accuracy, so the verdict uses
@@ -731,7 +727,7 @@ def _tension_space(
     results: list[Feasibility] = []
     for k, Wk in enumerate(W3):
         targets = -(V + we[k])
-        s, _, per, resid = _tension_lp(Wk, targets, ten, rt)
+        s, tau, per, resid = _tension_lp(Wk, targets, ten, rt)
         thr = rt * max(ten.magnitude(), tolerance.TINY)
         feas[k], marg[k] = s >= -thr, s
         viol: list[Violation] = []
@@ -743,7 +739,7 @@ def _tension_space(
                 viol.append(Violation(comp, "equality", int(j), V[j].copy(), float(resid[j])))
                 mask[k, -1] = True
             if not bad_range.any():
-                viol += _tension_violations(Wk, targets, V, per, ten, rt, thr)
+                viol += _tension_violations(V, tau, per, ten, thr)
                 for v in viol:
                     mask[k, v.constraint] = True
         viol.sort(key=lambda v: -v.excess)
@@ -754,20 +750,14 @@ def _tension_space(
 
 
 def _tension_violations(
-    Wk: Array, targets: Array, V: Array, per: Array, ten: _Tensions, rt: float, thr: float
+    V: Array, tau: Array, per: Array, ten: _Tensions, thr: float
 ) -> list[Violation]:
-    """Which vertices cannot be balanced, and the tension limit that binds for each.
-
-    A vertex whose own best margin is negative has a negative slack in the stacked
-    LP too, so only those candidates are re-solved one by one.
-    """
+    """Which vertices cannot be balanced, and the tension limit that binds for each."""
     out = []
     for j in np.flatnonzero(per < -thr):
-        s_j, tau_j, _, _ = _tension_lp(Wk, targets[j : j + 1], ten, rt)
-        if s_j >= -thr:
-            continue
-        row = int(np.argmin(ten.b - ten.A @ tau_j[0]))
-        out.append(Violation(int(ten.constraint[row]), ten.limit[row], int(j), V[j].copy(), -s_j))
+        row = int(np.argmin(ten.b - ten.A @ tau[j]))
+        out.append(Violation(int(ten.constraint[row]), ten.limit[row], int(j), V[j].copy(),
+                             float(-per[j])))
     return out
 
 
