@@ -559,3 +559,240 @@ def twist_feasible_workspace(
 # below this line (wrench_feasible_workspace, feasible_workspace), reusing PoseGrid,
 # _poses, _chunks and WorkspaceResult.
 # ======================================================================================
+
+from polycdpr import wrench as _wrench  # noqa: E402  (the wrench half lives below the marker)
+
+__all__ += ["feasible_workspace", "wrench_feasible_workspace"]
+
+
+def _default_tensions(robot: Any) -> ConvexSet:
+    """The box of the robot's tension limits (m, 2)."""
+    from polycdpr.sets.zonotope import Box
+
+    tl = getattr(robot, "tension_limits", None)
+    if tl is None:
+        raise InvalidInputError(
+            f"tensions is None but robot {getattr(robot, 'name', '')!r} has no tension_limits"
+        )
+    tl = np.asarray(tl, dtype=np.float64)
+    return Box(tl[:, 0], tl[:, 1])
+
+
+def _external_chunk(
+    robot: Any, ps: _Poses, rows: slice, external_wrench: Array | None, gravity: bool
+) -> Array | None:
+    """The external wrench of the poses ``rows``: the user's plus the weight if asked."""
+    k = rows.stop - rows.start
+    we = None
+    if external_wrench is not None:
+        we = external_wrench if external_wrench.ndim == 1 else external_wrench[rows]
+        we = np.broadcast_to(we, (k, we.shape[-1]))
+    if gravity:
+        ori = ps.orientation[rows] if ps.batched_orientation else ps.orientation
+        g = np.asarray(robot.gravity_wrench(ps.positions[rows], ori), dtype=np.float64)
+        we = g if we is None else we + g
+    return we
+
+
+_WRENCH_UNITS = {
+    "wrench-space": "N and N·m (capacity margin)",
+    "tension-space": "N (tension margin)",
+}
+
+
+def wrench_feasible_workspace(
+    robot: Any,
+    poses: Any,
+    rws: ConvexSet,
+    tensions: ConvexSet | None = None,
+    external_wrench: ArrayLike | None = None,
+    gravity: bool = False,
+    method: str = "wrench-space",
+    tol: float | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: Progress | None = None,
+) -> WorkspaceResult:
+    """The wrench feasible workspace (WFW): wrench feasibility at every pose.
+
+    Parameters
+    ----------
+    robot : CableRobot
+    poses : PoseGrid, positions (N, dp), or (positions, orientation)
+    rws : ConvexSet in R^n
+        The required wrench set: external wrenches the platform must withstand
+        (sign convention of :mod:`polycdpr.wrench`: the cables produce ``-(w + w_e)``).
+    tensions : ConvexSet in R^m, optional
+        The tension set; by default the box of ``robot.tension_limits``.
+    external_wrench : array (n,) or (N, n), optional
+        A constant external wrench ``w_e`` added to every required wrench.
+    gravity : bool
+        Add the platform's weight ``robot.gravity_wrench(pose)`` to ``w_e`` (its
+        moment depends on the orientation); needs ``robot.mass``.
+    method : str
+        A wrench backend (:data:`polycdpr.wrench.BACKENDS`).  ``"wrench-space"`` runs
+        vectorised over the poses of a chunk; ``"tension-space"`` solves LPs (slow).
+    tol : float, optional
+    chunk_size : int
+        Poses per chunk.
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk.
+
+    Returns
+    -------
+    WorkspaceResult
+        ``kind="wrench"``; ``margin`` the backend's margin (``units`` says which);
+        ``violations`` the backend's (N, C) mask (see
+        :func:`polycdpr.wrench.wrench_feasible`).
+
+    Algorithm
+    ---------
+    Per chunk: the wrench matrices of all its poses (``robot.wrench_matrix``,
+    batched), then :func:`polycdpr.wrench.wrench_feasible`, whose wrench-space backend
+    is the hyperplane-shifting closed form batched over poses and facets
+    (Gouttefarde and Krut 2010; Bouchard et al. 2010).
+    """
+    if int(chunk_size) != chunk_size or chunk_size < 1:
+        raise InvalidInputError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be callable(done, total), got {progress!r}")
+    ps = _poses(robot, poses)
+    n = int(robot.n)
+    N = ps.positions.shape[0]
+    tensions = _default_tensions(robot) if tensions is None else tensions
+    _wrench.BACKENDS.get(method)
+    we_all: Array | None = None
+    if external_wrench is not None:
+        we_all = as_finite("external_wrench", external_wrench)
+        if we_all.shape not in ((n,), (N, n)):
+            raise InvalidInputError(
+                f"external_wrench must have shape ({n},) or ({N}, {n}), got {we_all.shape}"
+            )
+    if gravity and getattr(robot, "mass", None) is None:
+        raise InvalidInputError(
+            f"gravity=True but robot {getattr(robot, 'name', '')!r} has no mass"
+        )
+    feasible = np.empty(N, dtype=bool)
+    margin = np.empty(N)
+    masks: list[NDArray[np.bool_] | None] = []
+    for rows in _chunks(N, int(chunk_size)):
+        ori = ps.orientation[rows] if ps.batched_orientation else ps.orientation
+        W = robot.wrench_matrix(ps.positions[rows], ori)
+        we = _external_chunk(robot, ps, rows, we_all, gravity)
+        res = _wrench.wrench_feasible(
+            W, rws, tensions, method=method, tol=tol, external_wrench=we
+        )
+        feasible[rows] = res.feasible
+        margin[rows] = res.margin
+        masks.append(res.violations)
+        if progress is not None:
+            progress(rows.stop, N)
+    viol = None
+    if masks and all(v is not None for v in masks):
+        widths = {v.shape[1] for v in masks if v is not None}
+        if len(widths) == 1:
+            viol = np.concatenate([v for v in masks if v is not None], axis=0)
+    return WorkspaceResult(
+        feasible=feasible,
+        margin=margin,
+        metrics={},
+        violations=viol,
+        kind="wrench",
+        method=method,
+        units=_WRENCH_UNITS.get(method, "backend-defined"),
+        positions=ps.positions,
+        orientation=ps.orientation,
+        grid=ps.grid,
+    )
+
+
+def feasible_workspace(
+    robot: Any,
+    poses: Any,
+    rts: ConvexSet,
+    rws: ConvexSet,
+    acvs: ConvexSet | None = None,
+    tensions: ConvexSet | None = None,
+    external_wrench: ArrayLike | None = None,
+    gravity: bool = False,
+    twist_method: str = "cable-space",
+    wrench_method: str = "wrench-space",
+    tol: float | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: Progress | None = None,
+) -> WorkspaceResult:
+    """Poses that are both twist feasible and wrench feasible.
+
+    A designer sizes the winches for torque and speed together (seed paper,
+    Introduction): this intersects :func:`twist_feasible_workspace` (RTS within the
+    cable velocity limits) and :func:`wrench_feasible_workspace` (RWS within the
+    tension limits) pose by pose.
+
+    Parameters
+    ----------
+    robot, poses :
+        As in :func:`twist_feasible_workspace`.
+    rts, acvs :
+        Required twist set and available cable velocity set (default: the robot's
+        velocity limits).
+    rws, tensions, external_wrench, gravity :
+        As in :func:`wrench_feasible_workspace`.
+    twist_method, wrench_method : str
+        The backends of the two tests.
+    tol, chunk_size, progress :
+        As above (progress counts both sweeps: ``2 N`` steps).
+
+    Returns
+    -------
+    WorkspaceResult
+        ``kind="twist+wrench"``, ``feasible`` the conjunction.  The two margins have
+        different units, so ``margin`` is dimensionless: the smaller of the twist
+        margin divided by the largest cable velocity limit and the wrench margin
+        divided by the largest tension limit (its sign is the verdict).  ``metrics``
+        holds ``"twist_margin"`` (m/s), ``"wrench_margin"`` (the wrench backend's
+        units), ``"twist_feasible"``, ``"wrench_feasible"`` (N,) as 1.0 / 0.0 and
+        ``"mrcv"`` (N, m).
+
+    Algorithm
+    ---------
+    The two closed-form sweeps, then a logical and.
+    """
+    ps = _poses(robot, poses)
+    N = ps.positions.shape[0]
+    acvs = _twist._default_acvs(robot) if acvs is None else acvs
+    tensions = _default_tensions(robot) if tensions is None else tensions
+
+    def shifted(offset: int) -> Progress | None:
+        if progress is None:
+            return None
+        return lambda done, total: progress(offset + done, 2 * total)
+
+    tw = twist_feasible_workspace(robot, poses, rts, acvs, method=twist_method, tol=tol,
+                                  chunk_size=chunk_size, progress=shifted(0))
+    ww = wrench_feasible_workspace(robot, poses, rws, tensions, external_wrench, gravity,
+                                   method=wrench_method, tol=tol, chunk_size=chunk_size,
+                                   progress=shifted(N))
+    v_scale = max(float(np.abs(acvs.support(np.vstack([np.eye(robot.m), -np.eye(robot.m)])))
+                        .max()), tolerance.TINY)
+    t_scale = max(float(np.abs(tensions.support(np.vstack([np.eye(robot.m),
+                                                           -np.eye(robot.m)]))).max()),
+                  tolerance.TINY)
+    margin = np.minimum(tw.margin / v_scale, ww.margin / t_scale)
+    return WorkspaceResult(
+        feasible=tw.feasible & ww.feasible,
+        margin=margin,
+        metrics={
+            "twist_margin": tw.margin,
+            "wrench_margin": ww.margin,
+            "twist_feasible": tw.feasible.astype(np.float64),
+            "wrench_feasible": ww.feasible.astype(np.float64),
+            "mrcv": tw.mrcv,
+        },
+        violations=None,
+        kind="twist+wrench",
+        method=f"{twist_method}+{wrench_method}",
+        units="dimensionless (min of twist margin / max velocity limit, "
+        "wrench margin / max tension limit)",
+        positions=ps.positions,
+        orientation=ps.orientation,
+        grid=ps.grid,
+    )
