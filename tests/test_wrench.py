@@ -230,21 +230,28 @@ def problems(draw: st.DrawFn) -> tuple[np.ndarray, object, Box, np.ndarray]:
     lo = rng.uniform(0.0, 5.0, m)
     tens = Box(lo, lo + rng.uniform(1.0, 50.0, m))
     we = rng.normal(size=n) * 3.0
-    kind = draw(st.sampled_from(["box", "vertices", "in-range"]))
+    if draw(st.booleans()):  # one external wrench per pose
+        we = we + rng.normal(size=(N, n)) * 0.1
+    we0 = we if we.ndim == 1 else we[0]
+    kind = draw(st.sampled_from(["box", "zonotope", "vertices", "in-range"]))
     mid, half = (tens.lo + tens.hi) / 2, (tens.hi - tens.lo) / 2
     if kind == "box":
         # centred on a wrench the cables balance at pose 0, of a size comparable to the AWS
         reach = np.abs(W[0] * half).sum(axis=1) / np.sqrt(m)
         h = rng.uniform(0.0, 1.0, n) * reach
-        c = -(W[0] @ mid) - we + rng.normal(size=n) * 0.1 * reach
+        c = -(W[0] @ mid) - we0 + rng.normal(size=n) * 0.1 * reach
         rws: object = Box(c - h, c + h)
+    elif kind == "zonotope":
+        reach = np.abs(W[0] * half).sum(axis=1) / np.sqrt(m)
+        G = rng.normal(size=(n, int(rng.integers(1, 4)))) * reach[:, None] * 0.4
+        rws = Zonotope(-(W[0] @ mid) - we0, G)
     elif kind == "vertices":
         rws = VPolytope(rng.normal(size=(rng.integers(1, 5), n)) * 5.0)
     else:
         # required wrenches the cables can balance at pose 0, shrunk or grown
         tau = rng.uniform(tens.lo, tens.hi, size=(3, m))
         grow = rng.uniform(0.5, 1.5)
-        rws = VPolytope(-((mid + grow * (tau - mid)) @ W[0].T) - we)
+        rws = VPolytope(-((mid + grow * (tau - mid)) @ W[0].T) - we0)
     return W, rws, tens, we
 
 
@@ -254,10 +261,26 @@ def test_backends_agree(problem: tuple[np.ndarray, object, Box, np.ndarray]) -> 
     W, rws, tens, we = problem
     res = wrench.cross_check(W, rws, tens, external_wrench=we)  # raises on disagreement
     assert set(res) == {"wrench-space", "tension-space"}
-    single = wrench.cross_check(W[0], rws, tens, external_wrench=we)
+    single = wrench.cross_check(W[0], rws, tens, external_wrench=we if we.ndim == 1 else we[0])
     assert bool(single["wrench-space"]) == bool(res["wrench-space"].feasible[0])
     assert single["wrench-space"].margin == pytest.approx(
         res["wrench-space"].margin[0], rel=1e-9, abs=1e-9)
+
+
+def test_units_do_not_matter() -> None:
+    """The peer trap of DESIGN.md: tensions in [0, 1000] N or [0, 1] kN, the same set."""
+    r = load_robot("cogiro")
+    P = np.random.default_rng(3).uniform([-5.0, -3.5, 0.5], [5.0, 3.5, 4.0], size=(200, 3))
+    W = r.wrench_matrix(P)
+    we = r.gravity_wrench()
+    rws = Box(-np.array([150, 150, 150, 40, 40, 40.0]), np.array([150, 150, 150, 40, 40, 40.0]))
+    a = wrench.wrench_feasible(W, rws, Box(np.zeros(8), np.full(8, 1000.0)), external_wrench=we)
+    k = 1e-3
+    b = wrench.wrench_feasible(W, Box(k * rws.lo, k * rws.hi), Box(np.zeros(8), np.ones(8)),
+                               external_wrench=k * we)
+    np.testing.assert_array_equal(a.feasible, b.feasible)
+    np.testing.assert_allclose(k * a.margin, b.margin, rtol=1e-9, atol=1e-12)
+    assert 0 < a.feasible.sum() < 200
 
 
 # ---- CoGiRo with its real limits and its weight ---------------------------------------
