@@ -88,6 +88,8 @@ Method = Literal["wrench-space", "tension-space"]
 
 #: poses per block of the closed form, so that the temporaries stay in cache
 CHUNK = 512
+#: the largest zonotope RWS whose 2^k vertices are enumerated (tension space, violations)
+_MAX_SIGN_BITS = 16
 
 
 # --------------------------------------------------------------------------------------
@@ -307,6 +309,11 @@ class _Required:
             return self.T
         assert self.c is not None and self.G is not None
         k = self.G.shape[1]
+        if k > _MAX_SIGN_BITS:
+            raise InvalidInputError(
+                f"rws is a zonotope with {k} generators: its 2^{k} vertices are too many to "
+                "enumerate; use method='wrench-space' (closed form) or reduce the generators"
+            )
         bits = (np.arange(2**k)[:, None] >> np.arange(k)[None, :]) & 1
         return self.c[None, :] + (2.0 * bits - 1.0) @ self.G.T
 
@@ -482,10 +489,10 @@ def _q_deviation(rows: Array, offsets: Array, req: _Required, we: Array) -> Arra
 
 def _wrench_space_batch(
     W3: Array, req: _Required, ten: _Tensions, we: Array, rt: float
-) -> tuple[Array, Array, Array, NDArray[np.bool_], list[tuple[int, Array, Array, Array, Array]]]:
+) -> tuple[Array, Array, Array, AWSFacets, list[tuple[int, Array, Array, Array, Array]]]:
     """Slacks of every AWS facet at every pose.
 
-    Returns ``(slack (N, 2F), margin (N,), scale (N,), full (N,), reduced)``: columns
+    Returns ``(slack (N, 2F), margin (N,), scale (N,), facets, reduced)``: columns
     ``2f`` / ``2f+1`` are the facets ``+n_f`` / ``-n_f`` of cable subset f; ``reduced``
     lists ``(pose, A, b, Aeq, beq)`` for the rank-deficient poses, whose margins come
     from the H-representation of the lower-dimensional AWS (facets and equalities).
@@ -528,7 +535,7 @@ def _wrench_space_batch(
         size = max(np.abs(b).max(initial=0.0), np.abs(beq).max(initial=0.0), q_size[k])
         scale[k] = max(size, tolerance.TINY)
         reduced.append((int(k), A, b, Aeq, beq))
-    return slack, margin, scale, fac.full_rank, reduced
+    return slack, margin, scale, fac, reduced
 
 
 def _vertex_for(req: _Required, rows: Array) -> tuple[NDArray[np.int64], Array]:
@@ -587,7 +594,8 @@ def _wrench_space(
     rt = tolerance.rtol(tol)
     if ten.G is None:
         return _wrench_space_general(W3, single, req, ten, we, tol)
-    slack, margin, scale, full, reduced = _wrench_space_batch(W3, req, ten, we, rt)
+    slack, margin, scale, fac, reduced = _wrench_space_batch(W3, req, ten, we, rt)
+    full = fac.full_rank
     thr = rt * scale
     feasible = margin >= -thr
     if not single:
@@ -600,7 +608,6 @@ def _wrench_space(
         viol = _pair_violations(A, b, req, we[0], float(thr[0]), "facet")
         viol += _pair_violations(Aeq, beq, req, we[0], float(thr[0]), "equality", equality=True)
     else:
-        fac = _zonotope_facets(*_aws_zonotope(W3, ten), rt)
         Un = fac.normals[0]
         off = Un @ fac.center[0]
         A = np.empty((2 * Un.shape[0], Un.shape[1]))

@@ -396,6 +396,22 @@ def test_tension_distribution_qp_closed_form() -> None:
     np.testing.assert_allclose(res.tensions, expected, rtol=1e-6, atol=1e-4)
 
 
+def test_tension_distribution_general_polytope_matches_box() -> None:
+    r = load_robot("cogiro")
+    W = r.wrench_matrix([1.0, -0.5, 2.5])
+    lo, hi = r.tension_limits[:, 0], r.tension_limits[:, 1]
+    H = HPolytope(np.vstack([np.eye(8), -np.eye(8)]), np.concatenate([hi, -lo]))
+    we = r.gravity_wrench()
+    for method in ("lp", "qp"):
+        a = wrench.tension_distribution(W, we, Box(lo, hi), method=method)
+        b = wrench.tension_distribution(W, we, H, method=method)
+        assert a and b and a.tensions is not None and b.tensions is not None
+        if method == "qp":  # unique optimum; the Chebyshev centre of this box is its middle
+            np.testing.assert_allclose(a.tensions, b.tensions, rtol=1e-5, atol=1e-3)
+        else:
+            assert a.tensions.sum() == pytest.approx(b.tensions.sum(), rel=1e-6)
+
+
 def test_tension_distribution_infeasible_reports_reason() -> None:
     robot = square_robot(100.0)
     W = robot.wrench_matrix([0.0, 0.0])
