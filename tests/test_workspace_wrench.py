@@ -14,6 +14,13 @@ from polycdpr.sets.zonotope import Box
 BOUNDS = np.array([[-6.0, 6.0], [-4.0, 4.0], [0.5, 4.0]])
 RWS = Box(-np.array([100, 100, 100, 20, 20, 20.0]), np.array([100, 100, 100, 20, 20, 20.0]))
 
+def tension_limits(robot: CableRobot) -> np.ndarray:
+    """The robot's (m, 2) tension limits (every bundled robot has them)."""
+    tl = robot.tension_limits
+    assert tl is not None
+    return tl
+
+
 
 def test_wfw_matches_pose_by_pose_with_gravity() -> None:
     r = load_robot("cogiro")
@@ -21,7 +28,7 @@ def test_wfw_matches_pose_by_pose_with_gravity() -> None:
     ws = workspace.wrench_feasible_workspace(r, g, RWS, gravity=True)
     assert ws.kind == "wrench" and ws.method == "wrench-space" and "capacity" in ws.units
     W = r.wrench_matrix(g.positions)
-    tens = Box(r.tension_limits[:, 0], r.tension_limits[:, 1])
+    tens = Box(tension_limits(r)[:, 0], tension_limits(r)[:, 1])
     ref = wrench.wrench_feasible(W, RWS, tens, external_wrench=r.gravity_wrench())
     np.testing.assert_array_equal(ws.feasible, ref.feasible)
     np.testing.assert_allclose(ws.margin, ref.margin, rtol=1e-12)
@@ -49,7 +56,7 @@ def test_wfw_orientation_batch_gravity_moment() -> None:
     R = Rotation.from_euler("xyz", [[0, 0, 0], [0.4, 0, 0], [0, -0.5, 0.3], [0.2, 0.2, 1.0]])
     M = R.as_matrix()
     ws = workspace.wrench_feasible_workspace(r, (P, M), RWS, gravity=True)
-    tens = Box(r.tension_limits[:, 0], r.tension_limits[:, 1])
+    tens = Box(tension_limits(r)[:, 0], tension_limits(r)[:, 1])
     for k in range(P.shape[0]):
         W = r.wrench_matrix(P[k], M[k])
         we = r.gravity_wrench(P[k], M[k])

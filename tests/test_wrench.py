@@ -20,11 +20,19 @@ from polycdpr import wrench
 from polycdpr._feasibility import BatchFeasibility, Feasibility
 from polycdpr.errors import BackendDisagreement, InvalidInputError
 from polycdpr.robot import CableRobot, load_robot
+from polycdpr.sets.base import ConvexSet
 from polycdpr.sets.hpolytope import HPolytope
 from polycdpr.sets.vpolytope import VPolytope
 from polycdpr.sets.zonotope import Box, Zonotope, zonotope_facets_batched
 
 S2 = np.sqrt(2.0)
+
+def tension_limits(robot: CableRobot) -> np.ndarray:
+    """The robot's (m, 2) tension limits (every bundled robot has them)."""
+    tl = robot.tension_limits
+    assert tl is not None
+    return tl
+
 
 
 # ---- a point-mass planar robot: 4 cables to the corners of a square ---------------
@@ -94,7 +102,7 @@ def test_sign_convention_gravity() -> None:
     hold the opposite load: the sign of eq. (3) matters."""
     r = load_robot("cogiro")
     W = r.wrench_matrix([0.0, 0.0, 2.0])
-    tens = Box(r.tension_limits[:, 0], r.tension_limits[:, 1])
+    tens = Box(tension_limits(r)[:, 0], tension_limits(r)[:, 1])
     point = VPolytope(np.zeros((1, 6)))
     we = r.gravity_wrench()
     assert wrench.wrench_feasible(W, point, tens, external_wrench=we)
@@ -217,7 +225,7 @@ def test_rank_deficient_facets_by_hand() -> None:
 
 
 @st.composite
-def problems(draw: st.DrawFn) -> tuple[np.ndarray, object, Box, np.ndarray]:
+def problems(draw: st.DrawFn) -> tuple[np.ndarray, ConvexSet, Box, np.ndarray]:
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     n = draw(st.sampled_from([2, 3, 6]))
@@ -240,7 +248,7 @@ def problems(draw: st.DrawFn) -> tuple[np.ndarray, object, Box, np.ndarray]:
         reach = np.abs(W[0] * half).sum(axis=1) / np.sqrt(m)
         h = rng.uniform(0.0, 1.0, n) * reach
         c = -(W[0] @ mid) - we0 + rng.normal(size=n) * 0.1 * reach
-        rws: object = Box(c - h, c + h)
+        rws: ConvexSet = Box(c - h, c + h)
     elif kind == "zonotope":
         reach = np.abs(W[0] * half).sum(axis=1) / np.sqrt(m)
         G = rng.normal(size=(n, int(rng.integers(1, 4)))) * reach[:, None] * 0.4
@@ -257,7 +265,7 @@ def problems(draw: st.DrawFn) -> tuple[np.ndarray, object, Box, np.ndarray]:
 
 @settings(max_examples=40, deadline=None)
 @given(problems())
-def test_backends_agree(problem: tuple[np.ndarray, object, Box, np.ndarray]) -> None:
+def test_backends_agree(problem: tuple[np.ndarray, ConvexSet, Box, np.ndarray]) -> None:
     W, rws, tens, we = problem
     res = wrench.cross_check(W, rws, tens, external_wrench=we)  # raises on disagreement
     assert set(res) == {"wrench-space", "tension-space"}
@@ -294,8 +302,8 @@ def cogiro_grid(nx: int, ny: int, nz: int) -> np.ndarray:
 def test_cogiro_grid_with_gravity_backends_agree_on_every_pose() -> None:
     r = load_robot("cogiro")
     assert r.mass == pytest.approx(91.058)
-    tens = Box(r.tension_limits[:, 0], r.tension_limits[:, 1])
-    np.testing.assert_allclose(r.tension_limits, np.tile([100.0, 5000.0], (8, 1)))
+    tens = Box(tension_limits(r)[:, 0], tension_limits(r)[:, 1])
+    np.testing.assert_allclose(tension_limits(r), np.tile([100.0, 5000.0], (8, 1)))
     P = cogiro_grid(5, 5, 3)
     W = r.wrench_matrix(P)
     we = r.gravity_wrench()
@@ -316,7 +324,7 @@ def test_batch_matches_single_and_violations() -> None:
     r = load_robot("cogiro")
     P = cogiro_grid(4, 3, 3)
     W = r.wrench_matrix(P)
-    tens = Box(r.tension_limits[:, 0], r.tension_limits[:, 1])
+    tens = Box(tension_limits(r)[:, 0], tension_limits(r)[:, 1])
     we = r.gravity_wrench()
     rws = Box(-np.array([300, 300, 300, 60, 60, 60.0]), np.array([300, 300, 300, 60, 60, 60.0]))
     b = wrench.wrench_feasible(W, rws, tens, external_wrench=we)
@@ -349,7 +357,7 @@ def test_general_tension_polytope_matches_box() -> None:
     """A tension box given as an H-polytope takes the general path; same answers."""
     r = load_robot("cogiro")
     W = r.wrench_matrix(np.array([[0.0, 0.0, 2.0], [6.8, 5.0, 4.2]]))
-    lo, hi = r.tension_limits[:, 0], r.tension_limits[:, 1]
+    lo, hi = tension_limits(r)[:, 0], tension_limits(r)[:, 1]
     box = Box(lo, hi)
     H = HPolytope(np.vstack([np.eye(8), -np.eye(8)]), np.concatenate([hi, -lo]))
     we = r.gravity_wrench()
@@ -369,7 +377,7 @@ def test_general_tension_polytope_matches_box() -> None:
 def test_tension_distribution_lp_matches_highs() -> None:
     r = load_robot("cogiro")
     W = r.wrench_matrix([0.5, 0.2, 2.0])
-    lo, hi = r.tension_limits[:, 0], r.tension_limits[:, 1]
+    lo, hi = tension_limits(r)[:, 0], tension_limits(r)[:, 1]
     we = r.gravity_wrench()
     res = wrench.tension_distribution(W, we, Box(lo, hi), method="lp")
     assert res and res.tensions is not None
@@ -386,7 +394,7 @@ def test_tension_distribution_qp_closed_form() -> None:
     QP optimum: τ = τ0 + W⁺(-w - W τ0)."""
     r = load_robot("cogiro")
     W = r.wrench_matrix([0.0, 0.0, 2.0])
-    lo, hi = r.tension_limits[:, 0], r.tension_limits[:, 1]
+    lo, hi = tension_limits(r)[:, 0], tension_limits(r)[:, 1]
     we = r.gravity_wrench()
     tau0 = (lo + hi) / 2
     expected = tau0 + np.linalg.pinv(W) @ (-we - W @ tau0)
@@ -399,7 +407,7 @@ def test_tension_distribution_qp_closed_form() -> None:
 def test_tension_distribution_general_polytope_matches_box() -> None:
     r = load_robot("cogiro")
     W = r.wrench_matrix([1.0, -0.5, 2.5])
-    lo, hi = r.tension_limits[:, 0], r.tension_limits[:, 1]
+    lo, hi = tension_limits(r)[:, 0], tension_limits(r)[:, 1]
     H = HPolytope(np.vstack([np.eye(8), -np.eye(8)]), np.concatenate([hi, -lo]))
     we = r.gravity_wrench()
     for method in ("lp", "qp"):
@@ -464,7 +472,7 @@ def test_bad_input_errors() -> None:
     with pytest.raises(InvalidInputError, match="tensions lives in R"):
         wrench.wrench_feasible(W, rws, Box(np.zeros(3), np.ones(3)))
     with pytest.raises(InvalidInputError, match="tensions must be a polycdpr set"):
-        wrench.wrench_feasible(W, rws, np.array([[0.0, 1.0]] * 4))
+        wrench.wrench_feasible(W, rws, np.array([[0.0, 1.0]] * 4))  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="external_wrench"):
         wrench.wrench_feasible(W, rws, tens, external_wrench=np.zeros(3))
     with pytest.raises(InvalidInputError, match="external_wrench"):
