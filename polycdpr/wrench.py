@@ -489,53 +489,65 @@ def _q_deviation(rows: Array, offsets: Array, req: _Required, we: Array) -> Arra
 
 def _wrench_space_batch(
     W3: Array, req: _Required, ten: _Tensions, we: Array, rt: float
-) -> tuple[Array, Array, Array, AWSFacets, list[tuple[int, Array, Array, Array, Array]]]:
+) -> tuple[Array, Array, Array, NDArray[np.bool_], list[tuple[int, Array, Array, Array, Array]]]:
     """Slacks of every AWS facet at every pose.
 
-    Returns ``(slack (N, 2F), margin (N,), scale (N,), facets, reduced)``: columns
-    ``2f`` / ``2f+1`` are the facets ``+n_f`` / ``-n_f`` of cable subset f; ``reduced``
-    lists ``(pose, A, b, Aeq, beq)`` for the rank-deficient poses, whose margins come
-    from the H-representation of the lower-dimensional AWS (facets and equalities).
+    Returns ``(slack (N, 2F), margin (N,), scale (N,), full_rank (N,), reduced)``:
+    columns ``2f`` / ``2f+1`` are the facets ``+n_f`` / ``-n_f`` of cable subset f;
+    ``reduced`` lists ``(pose, A, b, Aeq, beq)`` for the rank-deficient poses, whose
+    margins come from the H-representation of the lower-dimensional AWS (facets and
+    equalities).  Poses are processed in blocks of :data:`CHUNK`, so only the slacks
+    are ever held for all poses.
     """
     c, G = _aws_zonotope(W3, ten)
     N, n, _ = W3.shape
-    fac = _zonotope_facets(c, G, rt)
-    U, h = fac.normals, fac.half_widths
-    F = U.shape[1]
+    k = G.shape[2]
+    F = _subsets(n, k).shape[0] if k >= n - 1 else 0
     slack = np.empty((N, 2 * F))
+    full = np.zeros(N, dtype=bool)
+    scale = np.empty(N)
+    box_radius: Array | None = None
     if req.kind == "zonotope":
-        # slack(±n) = h ± n·c - h_Q(±n) with h_Q(±n) = ∓n·(c_r + w_e) + Σ|n·G_r|
-        assert req.c is not None and req.G is not None
-        x = c + req.c + we
-        t = (U @ x[:, :, None])[:, :, 0]
-        if req.G.shape[1] == n and np.count_nonzero(req.G - np.diag(np.diagonal(req.G))) == 0:
-            rad = np.abs(U) @ np.abs(np.diagonal(req.G))  # a box: no (N, F, k) temporary
-        else:
-            rad = np.abs(U @ req.G).sum(axis=2)
-        base = h - rad
-        np.add(base, t, out=slack[:, 0::2])
-        np.subtract(base, t, out=slack[:, 1::2])
-    else:
-        ncq = (U @ c[:, :, None])[:, :, 0]
-        slack[:, 0::2] = h + ncq - _q_support(U, req, we)
-        slack[:, 1::2] = h - ncq - _q_support(-U, req, we)
-    # dependent subsets give no constraint
-    slack[:, 0::2][~fac.valid] = np.inf
-    slack[:, 1::2][~fac.valid] = np.inf
-    margin = slack.min(axis=1, initial=np.inf)
-    aws_size = h.max(axis=1, initial=0.0) + np.linalg.norm(c, axis=1)
+        assert req.G is not None
+        if req.G.shape[1] == n and not np.count_nonzero(req.G - np.diag(np.diagonal(req.G))):
+            box_radius = np.abs(np.diagonal(req.G))  # a box: no (N, F, k) temporary
     q_size = req.size() + np.linalg.norm(we, axis=1)
-    scale = np.maximum(np.maximum(aws_size, q_size), tolerance.TINY)
+    for start in range(0, N, CHUNK):
+        blk = slice(start, min(start + CHUNK, N))
+        fac = _zonotope_facets(c[blk], G[blk], rt)
+        U, h = fac.normals, fac.half_widths
+        out = slack[blk]
+        if req.kind == "zonotope":
+            # slack(±n) = h ± n·c - h_Q(±n) with h_Q(±n) = ∓n·(c_r + w_e) + Σ|n·G_r|
+            assert req.c is not None and req.G is not None
+            x = c[blk] + req.c + we[blk]
+            t = (U @ x[:, :, None])[:, :, 0]
+            rad = np.abs(U) @ box_radius if box_radius is not None else \
+                np.abs(U @ req.G).sum(axis=2)
+            base = h - rad
+            np.add(base, t, out=out[:, 0::2])
+            np.subtract(base, t, out=out[:, 1::2])
+        else:
+            ncq = (U @ c[blk][:, :, None])[:, :, 0]
+            out[:, 0::2] = h + ncq - _q_support(U, req, we[blk])
+            out[:, 1::2] = h - ncq - _q_support(-U, req, we[blk])
+        # dependent subsets give no constraint
+        out[:, 0::2][~fac.valid] = np.inf
+        out[:, 1::2][~fac.valid] = np.inf
+        full[blk] = fac.full_rank
+        aws_size = h.max(axis=1, initial=0.0) + np.linalg.norm(c[blk], axis=1)
+        scale[blk] = np.maximum(np.maximum(aws_size, q_size[blk]), tolerance.TINY)
+    margin = slack.min(axis=1, initial=np.inf)
     reduced = []
-    for k in np.flatnonzero(~fac.full_rank):
-        A, b, Aeq, beq = _reduced_hrep(c[k], G[k], rt)
-        slack_k = b - _q_support(A[None], req, we[k : k + 1])[0]
-        dev = _q_deviation(Aeq[None], beq[None], req, we[k : k + 1])[0]
-        margin[k] = min(slack_k.min(initial=np.inf), (-dev).min(initial=np.inf))
-        size = max(np.abs(b).max(initial=0.0), np.abs(beq).max(initial=0.0), q_size[k])
-        scale[k] = max(size, tolerance.TINY)
-        reduced.append((int(k), A, b, Aeq, beq))
-    return slack, margin, scale, fac, reduced
+    for p in np.flatnonzero(~full):
+        A, b, Aeq, beq = _reduced_hrep(c[p], G[p], rt)
+        slack_p = b - _q_support(A[None], req, we[p : p + 1])[0]
+        dev = _q_deviation(Aeq[None], beq[None], req, we[p : p + 1])[0]
+        margin[p] = min(slack_p.min(initial=np.inf), (-dev).min(initial=np.inf))
+        size = max(np.abs(b).max(initial=0.0), np.abs(beq).max(initial=0.0), q_size[p])
+        scale[p] = max(size, tolerance.TINY)
+        reduced.append((int(p), A, b, Aeq, beq))
+    return slack, margin, scale, full, reduced
 
 
 def _vertex_for(req: _Required, rows: Array) -> tuple[NDArray[np.int64], Array]:
@@ -594,8 +606,7 @@ def _wrench_space(
     rt = tolerance.rtol(tol)
     if ten.G is None:
         return _wrench_space_general(W3, single, req, ten, we, tol)
-    slack, margin, scale, fac, reduced = _wrench_space_batch(W3, req, ten, we, rt)
-    full = fac.full_rank
+    slack, margin, scale, full, reduced = _wrench_space_batch(W3, req, ten, we, rt)
     thr = rt * scale
     feasible = margin >= -thr
     if not single:
@@ -608,6 +619,7 @@ def _wrench_space(
         viol = _pair_violations(A, b, req, we[0], float(thr[0]), "facet")
         viol += _pair_violations(Aeq, beq, req, we[0], float(thr[0]), "equality", equality=True)
     else:
+        fac = _zonotope_facets(*_aws_zonotope(W3, ten), rt)
         Un = fac.normals[0]
         off = Un @ fac.center[0]
         A = np.empty((2 * Un.shape[0], Un.shape[1]))
