@@ -697,6 +697,8 @@ def plot_workspace_masks(
     overlay: bool = False,
     exit_points: ArrayLike | None = None,
     title: str | None = None,
+    feasible_label: str = "feasible",
+    infeasible_label: str = "not feasible",
 ) -> Figure:
     """Feasible-workspace masks for several limits in one figure (Fig. 6).
 
@@ -710,6 +712,10 @@ def plot_workspace_masks(
         the masks are nested, as for increasing limits); otherwise one panel
         per mask (default).
     exit_points : (m, 2), optional, marked on the map
+    title : str, optional
+    feasible_label, infeasible_label : str
+        Legend entries of the two colours of the per-panel maps (e.g.
+        ``"twist feasible"``); the overlay's legend names each mask.
 
     Returns
     -------
@@ -717,8 +723,10 @@ def plot_workspace_masks(
 
     Algorithm
     ---------
-    A mask is drawn as the filled 0.5-level set of its indicator
-    (matplotlib ``contourf``), the feasible fraction in the title/legend.
+    Per panel, the indicator drawn cell by cell (``pcolormesh``) in two
+    colours explained by one legend for the figure; in the overlay, each mask
+    as the filled 0.5-level set of its indicator (``contourf``).  The feasible
+    fraction is in each title/legend entry.
     """
     if not masks:
         raise InvalidInputError("masks must hold at least one mask")
@@ -753,18 +761,28 @@ def plot_workspace_masks(
         if title:
             ax.set_title(title)
         return fig
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    fig = Figure(figsize=(3.6 * cols, 3.0 * rows + 0.4), layout="constrained")
+    fig = Figure(figsize=(3.6 * cols, 3.0 * rows + 0.8), layout="constrained")
+    # two unrelated colours (not two shades of one) so that a reader cannot take
+    # the background for the feasible region
+    colors = {False: "#d9d9d9", True: "#1b7837"}
+    cmap = ListedColormap([colors[False], colors[True]])
     for k, (key, arr) in enumerate(items):
         ax = fig.add_subplot(rows, cols, k + 1)
-        ax.pcolormesh(xs, ys, arr.astype(float), cmap="Greens", vmin=-0.3, vmax=1.0,
+        ax.pcolormesh(xs, ys, arr.astype(float), cmap=cmap, vmin=0.0, vmax=1.0,
                       shading="nearest")
         _frame_outline(ax, exit_points, xs, ys)
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_title(f"{key}: {arr.mean():.0%} feasible", fontsize="medium")
+    handles = [Patch(facecolor=colors[True], label=feasible_label),
+               Patch(facecolor=colors[False], label=infeasible_label)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize="small")
     if title:
         fig.suptitle(title)
     return fig

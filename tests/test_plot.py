@@ -188,3 +188,24 @@ def test_workspace_masks(overlay: bool) -> None:
         plot.plot_workspace_masks(x, y, {"a": f[0]})
     with pytest.raises(InvalidInputError, match="at least one"):
         plot.plot_workspace_masks(x, y, {})
+
+
+def test_workspace_masks_legend_says_which_colour_is_feasible() -> None:
+    x, y, f = _field()
+    mask = f[0] < 2.0
+    fig = plot.plot_workspace_masks(x, y, {"2 m/s": mask}, exit_points=_A,
+                                    feasible_label="twist feasible",
+                                    infeasible_label="not twist feasible")
+    (legend,) = fig.legends
+    entries = {t.get_text(): h for t, h in zip(legend.get_texts(), legend.legend_handles,
+                                               strict=True)}
+    assert set(entries) == {"twist feasible", "not twist feasible"}
+    # the colours drawn are exactly those of the legend, feasible cells in the feasible one
+    (ax,) = fig.axes
+    (mesh,) = ax.collections
+    rgba = mesh.to_rgba(mesh.get_array()).reshape(*mask.shape, 4)
+    want = np.where(mask[..., None], entries["twist feasible"].get_facecolor(),
+                    entries["not twist feasible"].get_facecolor())
+    np.testing.assert_allclose(rgba, want)
+    assert not np.allclose(entries["twist feasible"].get_facecolor(),
+                           entries["not twist feasible"].get_facecolor())
