@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -197,13 +198,14 @@ def test_workspace_masks_legend_says_which_colour_is_feasible() -> None:
                                     feasible_label="twist feasible",
                                     infeasible_label="not twist feasible")
     (legend,) = fig.legends
-    entries = {t.get_text(): h for t, h in zip(legend.get_texts(), legend.legend_handles,
-                                               strict=True)}
+    entries: dict[str, Any] = {
+        t.get_text(): h for t, h in zip(legend.get_texts(), legend.legend_handles, strict=True)
+    }
     assert set(entries) == {"twist feasible", "not twist feasible"}
     # the colours drawn are exactly those of the legend, feasible cells in the feasible one
     (ax,) = fig.axes
     (mesh,) = ax.collections
-    rgba = mesh.to_rgba(mesh.get_array()).reshape(*mask.shape, 4)
+    rgba = mesh.to_rgba(np.asarray(mesh.get_array())).reshape(*mask.shape, 4)
     want = np.where(mask[..., None], entries["twist feasible"].get_facecolor(),
                     entries["not twist feasible"].get_facecolor())
     np.testing.assert_allclose(rgba, want)
