@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MultipleLocator
 from numpy.typing import NDArray
 
 from polycdpr.errors import BackendDisagreement, InvalidInputError
@@ -64,6 +65,8 @@ FIG5_POSES = ((1.75, 0.5), (1.0, 1.25))
 FIG5_LIMIT = 1.3
 #: the four cable velocity limits of Fig. 6 (m/s), the largest sqrt(2)
 FIG6_LIMITS = (1.1, 1.2, 1.3, float(np.sqrt(2.0)))
+#: the limit sqrt(2) (1 - BELOW_SQRT2) must leave some grid pose infeasible (Fig. 6)
+BELOW_SQRT2 = 1e-3
 #: poses of each Fig. 6 grid cross-checked by every backend (LP included), one by one
 SUBSAMPLE = 8
 
@@ -230,6 +233,10 @@ def _fig3(robot: Any, rts: Any, acvs: Any, dpi: int, out: Path, tally: _Tally
     ax = fig.add_subplot(2, 3, 3, projection="3d")
     plot.plot_polytope(V, ax, labels=labels, color="C1")
     ax.set_title("(c) RCVS in the cable velocity space")
+    # at full size with dense ticks the third axis label is cut off
+    ax.set_box_aspect(None, zoom=0.88)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MultipleLocator(1.0))
     for k, (i, j) in enumerate(((0, 1), (0, 2), (1, 2))):
         ax = fig.add_subplot(2, 3, 4 + k)
         plot.plot_polytope(V, ax, dims=(i, j), labels=[labels[i], labels[j]], color="C1")
@@ -291,15 +298,7 @@ def _fig4(robot: Any, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
     fig.savefig(out / "fig4.png", dpi=dpi)
 
     top = mrcv.max(axis=0)
-    # a cable at 45 degrees: P = A_i + (±1, ±1) s, inside the frame
-    a = robot.exit_points
-    centre = a.mean(axis=0)
-    toward = np.sign(centre - a)
-    toward[toward == 0] = -1.0
-    p45 = a + 0.8 * toward
-    at45 = _mrcv_at(robot, p45, rts)
     ok_le = bool(np.all(top <= SQRT2 * (1 + tolerance.rtol())))
-    ok45 = bool(np.all(np.abs(at45 - SQRT2) <= tolerance.threshold(tolerance.rtol(), SQRT2)))
     return [
         StatementResult(
             "Sec. 4, Fig. 4: the MRCV of each cable is at most sqrt(2) m/s over the "
@@ -308,13 +307,7 @@ def _fig4(robot: Any, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
             ok_le,
             "fig4",
         ),
-        StatementResult(
-            "Fig. 4: the MRCV of a cable reaches sqrt(2) m/s where that cable is at 45 degrees",
-            "at " + "; ".join(f"P = ({p[0]:g}, {p[1]:g}) cable {i + 1}: {at45[i]:.15g}"
-                              for i, p in enumerate(p45)) + " m/s",
-            ok45,
-            "fig4",
-        ),
+        _mrcv_peak_statement(robot, ws, rts),
         StatementResult(
             "Sec. 3.1 (check): the MRCV is the support of the RTS along the Jacobian rows, "
             "|d_ix| + |d_iy| for this box",
@@ -325,11 +318,66 @@ def _fig4(robot: Any, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
     ]
 
 
-def _mrcv_at(robot: Any, positions: Float, rts: Any) -> Float:
+#: a cable's direction at the maximiser of its MRCV must be this close to 45 degrees (rad);
+#: near the peak MRCV = sqrt(2) (1 - delta^2 / 2), so an MRCV found to a relative 1e-9
+#: pins the angle delta only to about sqrt(2e-9) = 4.5e-5 rad
+ANGLE_TOL = 1e-4
+
+
+def _mrcv_peaks(robot: Any, ws: Any, rts: Any) -> tuple[Float, Float, Float, Float]:
+    """Where each cable's MRCV peaks, found by search, and the cable's angle there.
+
+    For each cable: its largest MRCV on the grid of ``ws``, then a local
+    maximisation of the library's MRCV (:func:`polycdpr.twist.max_required_cable_velocity`
+    at ``robot.jacobian(p)``) from that grid pose, inside the grid's bounding box.
+    Nothing here knows where the peak should be: the 45 degrees are measured
+    afterwards, from the geometry.
+
+    Returns
+    -------
+    grid_max, peak : (m,) MRCV on the grid and at the refined maximiser (m/s)
+    peak_at : (m, 2) the refined maximisers (m)
+    deviation : (m,) angle of the cable at ``peak_at`` from the nearest diagonal (rad)
+    """
+    from scipy.optimize import minimize
+
     from polycdpr import twist
 
-    J = robot.jacobian(positions)
-    return np.array([twist.max_required_cable_velocity(J[i], rts)[i] for i in range(robot.m)])
+    lo, hi = ws.positions.min(axis=0), ws.positions.max(axis=0)
+    m = robot.m
+    grid_max, peak = np.empty(m), np.empty(m)
+    peak_at = np.empty((m, 2))
+    for i in range(m):
+        start = ws.positions[int(np.argmax(ws.mrcv[:, i]))]
+
+        def neg(p: Float, i: int = i) -> float:
+            J = robot.jacobian(np.clip(p, lo, hi))
+            return -float(twist.max_required_cable_velocity(J, rts)[i])
+
+        found = minimize(neg, start, method="Nelder-Mead", bounds=list(zip(lo, hi, strict=True)),
+                         options={"xatol": 1e-12, "fatol": 1e-16, "maxiter": 4000})
+        best = found.x if found.fun <= neg(start) else start
+        grid_max[i] = float(ws.mrcv[:, i].max())
+        peak[i] = -neg(best)
+        peak_at[i] = np.clip(best, lo, hi)
+    d = robot.exit_points - peak_at
+    ang = np.mod(np.arctan2(d[:, 1], d[:, 0]), np.pi / 2)
+    return grid_max, peak, peak_at, np.abs(ang - np.pi / 4)
+
+
+def _mrcv_peak_statement(robot: Any, ws: Any, rts: Any) -> StatementResult:
+    grid_max, peak, at, dev = _mrcv_peaks(robot, ws, rts)
+    ok = bool(np.all(np.abs(peak - SQRT2) <= tolerance.threshold(tolerance.rtol(), SQRT2))
+              and np.all(dev <= ANGLE_TOL))
+    return StatementResult(
+        "Fig. 4: the MRCV of a cable reaches sqrt(2) m/s where that cable is at 45 degrees "
+        "(maximum searched over the workspace: grid, then a local maximisation)",
+        "; ".join(f"cable {i + 1}: grid max {grid_max[i]:.6f}, peak {peak[i]:.15g} at P = "
+                  f"({at[i, 0]:.4f}, {at[i, 1]:.4f}), {np.degrees(dev[i]):.1e} deg from 45"
+                  for i in range(robot.m)) + " m/s",
+        ok,
+        "fig4",
+    )
 
 
 def _fig5(robot: Any, rts: Any, dpi: int, out: Path, tally: _Tally) -> list[StatementResult]:
@@ -412,8 +460,13 @@ def _fig6(robot: Any, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
         masks[f"limits ±{name} m/s"] = ws.reshape().T
         fractions.append(ws.fraction)
         flat.append(ws.feasible)
+    # sqrt(2) is the threshold, not merely enough: just below it some pose fails
+    below_lim = SQRT2 * (1.0 - BELOW_SQRT2)
+    below = tally.sweep(robot, poses, rts, _box(below_lim, robot.m))
     x, y = poses.axes
-    fig = plot.plot_workspace_masks(x, y, masks, exit_points=robot.exit_points)
+    fig = plot.plot_workspace_masks(x, y, masks, exit_points=robot.exit_points,
+                                    feasible_label="twist feasible",
+                                    infeasible_label="not twist feasible")
     fig.suptitle("Fig. 6: twist feasible workspace of paper-planar for four cable velocity "
                  "limits")
     fig.savefig(out / "fig6.png", dpi=dpi)
@@ -424,9 +477,11 @@ def _fig6(robot: Any, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
     return [
         StatementResult(
             "Sec. 4, Figs. 4 and 6: with limits sqrt(2) m/s on every cable all poses are "
-            "twist feasible",
-            f"feasible fraction {fractions[-1]:.6f} of {len(flat[-1])} poses",
-            bool(fractions[-1] == 1.0),
+            "twist feasible, and sqrt(2) m/s is the threshold",
+            f"feasible fraction {fractions[-1]:.6f} of {len(flat[-1])} poses; at "
+            f"{below_lim:.6g} m/s (sqrt(2) less {BELOW_SQRT2:g} of it) {below.fraction:.6f}, "
+            f"{np.count_nonzero(~below.feasible)} poses not feasible",
+            bool(fractions[-1] == 1.0 and below.fraction < 1.0),
             "fig6",
         ),
         StatementResult(

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from matplotlib.image import imread
 
@@ -54,7 +55,51 @@ def test_table_lists_every_statement(reproduction: tuple[Path, list]) -> None:
 
 def test_mrcv_statement_values_are_the_paper_numbers(reproduction: tuple[Path, list]) -> None:
     (r45,) = [r for r in reproduction[1] if "45 degrees" in r.statement]
-    assert r45.computed.count("1.41421356237") == 3
+    assert r45.computed.count("peak 1.41421356237") == 3
+
+
+def _strip_workspace(x: tuple[float, float], y: tuple[float, float]) -> tuple:
+    from polycdpr import workspace
+    from polycdpr.robot import load_robot
+
+    robot = load_robot(paper.ROBOT)
+    rts = paper._box(1.0, 2)
+    poses = workspace.grid([(x[0], x[1], 9), (y[0], y[1], 5)])
+    ws = workspace.twist_feasible_workspace(robot, poses, rts, paper._box(2.0, 3))
+    return robot, ws, rts
+
+
+def test_mrcv_peak_is_searched_not_placed() -> None:
+    # the peak search starts nowhere near 45 degrees and must still find it
+    robot, ws, rts = _strip_workspace((0.5, 3.0), (0.3, 2.2))
+    grid_max, peak, at, dev = paper._mrcv_peaks(robot, ws, rts)
+    np.testing.assert_allclose(peak, np.sqrt(2.0), rtol=1e-12)
+    assert (grid_max < peak).all() and (dev < paper.ANGLE_TOL).all()
+    # its maximisers are where the closed form |d_x| + |d_y| peaks
+    np.testing.assert_allclose(paper._mrcv_closed_form(robot, at).diagonal(), np.sqrt(2.0),
+                               rtol=1e-12)
+
+
+def test_mrcv_statement_fails_where_no_cable_reaches_45_degrees() -> None:
+    # a thin strip along the bottom edge: cables 1 and 2 stay within ~2 degrees of horizontal
+    robot, ws, rts = _strip_workspace((1.5, 2.0), (0.01, 0.05))
+    result = paper._mrcv_peak_statement(robot, ws, rts)
+    assert not result.holds
+    _, peak, _, dev = paper._mrcv_peaks(robot, ws, rts)
+    assert peak[0] < 1.1 and dev[0] > 0.5
+
+
+def test_fig6_threshold_is_checked(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from polycdpr.robot import load_robot
+
+    robot = load_robot(paper.ROBOT)
+    poses = paper._grid(robot, (24, 16))
+    rts = paper._box(1.0, 2)
+    first = paper._fig6(robot, poses, rts, 30, tmp_path, paper._Tally())[0]
+    assert first.holds and "poses not feasible" in first.computed
+    # a "limit below sqrt(2)" that is in fact above it finds no infeasible pose: fails
+    monkeypatch.setattr(paper, "BELOW_SQRT2", -1e-3)
+    assert not paper._fig6(robot, poses, rts, 30, tmp_path, paper._Tally())[0].holds
 
 
 def test_a_false_statement_is_reported_not_hidden(
