@@ -42,6 +42,10 @@ def test_sets_reference_example_runs() -> None:
     np.testing.assert_allclose(rcvs.support(np.eye(3)), [1.38, 1.23, 1.30])
     res = ns["res"]
     assert not res and res.margin == pytest.approx(-1.0)
+    # the witness quoted: a point of the square outside the triangle
+    np.testing.assert_allclose(res.witness, [0.0, -1.0], atol=1e-9)
+    assert ns["square"].contains_points(res.witness[None])[0]
+    assert not ns["tri"].contains_points(res.witness[None])[0]
 
 
 def test_paper_page_shows_every_figure() -> None:
