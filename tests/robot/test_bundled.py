@@ -100,6 +100,10 @@ def test_ipanema3_kntu_birglen() -> None:
     np.testing.assert_array_equal(kntu.workspace_bounds, [[-1.0, 1.0], [-1.0, 1.0]])
     bir = load_robot("birglen-planar")
     assert bir.motion_pattern == "2T"
+    # robots.md gives these in prose, not in a table: checked here, not by the parser below
+    np.testing.assert_array_equal(
+        bir.exit_points, [[-0.5, -0.5], [0.5, -0.5], [-0.5, 0.5], [0.5, 0.5]]
+    )
     c = 0.052 * np.cos(np.pi / 4)
     np.testing.assert_allclose(np.abs(bir.attachment_points), c, rtol=1e-15)
     # each platform point is in the quadrant of its exit point
