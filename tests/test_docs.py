@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import re
+import shlex
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +33,73 @@ def test_tutorial_python_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -
     assert ws.fraction == pytest.approx(0.175, abs=5e-4)
     assert len(ws.components()) == 2
     assert res.margin == pytest.approx(-0.02, abs=1e-9)
+    assert len(res.violations) == 8
+    twist, J, rts, acvs = ns["twist"], ns["J"], ns["rts"], ns["acvs"]
+    np.testing.assert_allclose(twist.max_required_cable_velocity(J, rts), 1.4, rtol=1e-12)
+    assert twist.twist_capacity(J, rts, acvs) == pytest.approx(0.986, abs=5e-4)
+    assert ns["feasible_map"].shape == (180, 130)
     assert (tmp_path / "ws.png").stat().st_size > 5000
+
+
+def _plain_blocks(page: str) -> list[str]:
+    """Bodies of the fenced blocks without a language (fences paired line by line)."""
+    out: list[str] = []
+    lang: str | None = None
+    body: list[str] = []
+    for line in (DOCS / page).read_text(encoding="utf-8").splitlines():
+        if line.startswith("```"):
+            if lang is None:
+                lang, body = line[3:].strip(), []
+            else:
+                if not lang:
+                    out.append("\n".join(body))
+                lang = None
+        elif lang is not None:
+            body.append(line)
+    return out
+
+
+def _console_sessions(page: str) -> list[tuple[str, list[str]]]:
+    """(command, lines it is shown to print) for every ``$ polycdpr ...`` of a page."""
+    sessions: list[tuple[str, list[str]]] = []
+    for block in _plain_blocks(page):
+        shown: list[str] | None = None  # a session ends with its block
+        for line in block.splitlines():
+            if line.startswith("$ "):
+                shown = []
+                sessions.append((line[2:], shown))
+            elif shown is not None:
+                shown.append(line)
+    return [(cmd, out) for cmd, out in sessions if cmd.startswith("polycdpr ")]
+
+
+def test_tutorial_console_output_is_what_the_commands_print(tmp_path: Path) -> None:
+    (toml,) = _blocks("tutorial.md", "toml")
+    (tmp_path / "my-robot.toml").write_text(toml)
+    blocks = _plain_blocks("tutorial.md")
+    (hexagon,) = [b for b in blocks if b.startswith("$ cat hexagon.json")]
+    (tmp_path / "hexagon.json").write_text(hexagon.splitlines()[1])
+    sessions = _console_sessions("tutorial.md")
+    # the `show` listing is printed without a prompt line
+    (show,) = [b for b in blocks if b.startswith("my-planar: 2T")]
+    sessions.append(("polycdpr show my-robot.toml", show.splitlines()))
+    assert len(sessions) >= 5
+    for cmd, shown in sessions:
+        argv = [sys.executable, "-m", "polycdpr", *shlex.split(cmd)[1:]]
+        if cmd.startswith("polycdpr workspace"):
+            argv.append("--quiet")
+        proc = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        # the documented exit status: 1 when a pose is shown not feasible, 0 otherwise
+        infeasible = re.search(r"NOT (\w+ )?feasible", "\n".join(shown)) is not None
+        assert proc.returncode == (1 if infeasible else 0), (cmd, proc.stderr)
+        printed = [line.rstrip() for line in proc.stdout.splitlines()]
+        # every line shown is printed, in that order; "..." stands for lines left out
+        pos = 0
+        for line in (ln.rstrip() for ln in shown):
+            if line == "..." or line.lstrip() == "...":
+                continue
+            assert line in printed[pos:], f"{cmd!r} does not print {line!r}:\n{proc.stdout}"
+            pos = printed.index(line, pos) + 1
 
 
 def test_sets_reference_example_runs() -> None:
