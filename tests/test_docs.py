@@ -124,3 +124,14 @@ def test_paper_page_shows_every_figure() -> None:
         assert (DOCS / "images" / f"fig{k}.png").stat().st_size > 10_000
     total = sum(p.stat().st_size for p in (DOCS / "images").glob("*.png"))
     assert total < 600_000
+
+
+def test_readme_python_runs_and_prints_what_it_says(capsys: pytest.CaptureFixture[str]) -> None:
+    text = (DOCS.parent / "README.md").read_text(encoding="utf-8")
+    (code,) = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    ns: dict[str, Any] = {}
+    exec(compile(code, "README.md", "exec"), ns)
+    first = capsys.readouterr().out.splitlines()[0].split()
+    # "print(bool(res), res.margin)  # True, +0.064 m/s of slack"
+    assert first[0] == "True" and float(first[1]) == pytest.approx(0.064, abs=5e-4)
+    assert ns["J"].shape == (3, 2)
