@@ -6,11 +6,15 @@ Functions (all take plain numpy arrays; rows of ``A`` need not be normalised):
     One LP ``min/max c·x  s.t.  A_ub x <= b_ub, A_eq x = b_eq``.  ``LPResult.status``
     is ``"optimal"``, ``"infeasible"`` or ``"unbounded"``; anything else raises
     :class:`~polycdpr.errors.NumericalError`.
-``support_values(D, A, b, Aeq=None, beq=None) -> (values, points)``
+``support_values(D, A, b, Aeq=None, beq=None, *, origin=None) -> (values, points)``
     The support function of the H-polytope for every direction (row) of ``D``,
     one factorised problem whose cost vector is updated per direction.  ``+inf``
     where unbounded; raises :class:`~polycdpr.errors.InvalidInputError` when the
     polytope is empty.
+``interior_point(A, b, Aeq=None, beq=None) -> x | None``
+    A point deep inside the set (a capped Chebyshev centre, refined in
+    coordinates centred on it so that a set far from the origin is solved at
+    its own size); ``None`` when the set is empty.
 ``chebyshev_ball(A, b, Aeq=None, beq=None, *, norms=None, r_max=None) -> LPResult``
     ``max r  s.t.  A x + r * norms <= b, Aeq x = beq, r >= 0 (, r <= r_max)``;
     ``x = result.x[:-1]``, ``r = result.x[-1]``.
@@ -53,6 +57,7 @@ __all__ = [
     "chebyshev_ball",
     "hull_distance",
     "implicit_equalities",
+    "interior_point",
     "is_positively_spanning",
     "linprog",
     "redundant_rows",
@@ -231,12 +236,21 @@ def linprog(
 
 
 def support_values(
-    D: Array, A: Array, b: Array, Aeq: Array | None = None, beq: Array | None = None
+    D: Array,
+    A: Array,
+    b: Array,
+    Aeq: Array | None = None,
+    beq: Array | None = None,
+    *,
+    origin: Array | None = None,
 ) -> tuple[Array, Array]:
     """``h(d) = max {d·x : A x <= b, Aeq x = beq}`` for every row d of ``D``.
 
     Returns ``(values (N,), points (N, n))``: a maximiser per direction, or,
-    where the value is ``+inf``, a direction of unboundedness.
+    where the value is ``+inf``, a direction of unboundedness.  ``origin``
+    (e.g. :func:`interior_point`) is a point of the set around which the LP is
+    solved: the errors are then relative to the set's size, not to its
+    distance from the origin.
 
     Algorithm
     ---------
@@ -250,7 +264,10 @@ def support_values(
     points = np.zeros((D.shape[0], n))
     if D.shape[0] == 0:
         return values, points
-    # Clarabel's stopping tests have absolute parts: solve in unit size, scale back
+    # Clarabel's stopping tests have absolute parts: solve in unit size around the
+    # origin given, scale back
+    x0 = np.zeros(n) if origin is None else np.asarray(origin, dtype=float).reshape(n)
+    b, be = b - A @ x0, be - Ae @ x0
     A, b, _ = _normalise(A, b)
     Ae, be, _ = _normalise(Ae, be)
     s = _scale(b, be) or 1.0
@@ -263,7 +280,8 @@ def support_values(
             raise InvalidInputError("support of an empty set is undefined (the polytope is empty)")
         if status == "optimal":
             points[i] = s * x
-            values[i] = D[i] @ points[i]
+            values[i] = D[i] @ points[i] + D[i] @ x0
+            points[i] += x0
         else:
             points[i] = x
             values[i] = np.inf
@@ -309,6 +327,56 @@ def chebyshev_ball(
         maximize=True,
     )
     return LPResult(res.status, res.x * s, res.value * s, res.z, res.y)
+
+
+def interior_point(
+    A: Array, b: Array, Aeq: Array | None = None, beq: Array | None = None
+) -> Array | None:
+    """A point deep inside ``{A x <= b, Aeq x = beq}``, or ``None`` if the set is empty.
+
+    The point is the Chebyshev centre with the radius capped at the size of
+    the offsets (so that unbounded sets give one too).  Its value as a
+    reference point is translation invariance: the sizes that tolerances and
+    Clarabel's stopping tests are relative to become ``max |b - A x|`` (the
+    set's own extent) instead of ``max |b|`` (which grows with the distance
+    of the set from the origin: a unit box centred at 1e6 is then solved at
+    size 1, not 1e6).
+
+    Algorithm
+    ---------
+    The capped Chebyshev-centre LP (Boyd and Vandenberghe, "Convex
+    Optimization", 2004, section 8.5.1), repeated in coordinates centred on
+    the previous answer while that shrinks the offsets tenfold or more (at
+    most four rounds): the first round is accurate to Clarabel's tolerance
+    relative to ``max |b|``, the next one relative to the set's size.  An
+    infeasibility verdict of any round is final (a set found empty on the
+    finer scale is empty within tolerance).
+
+    Raises
+    ------
+    NumericalError
+        If an LP ends without a verdict in both Clarabel and HiGHS.
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[1]
+    An, bn, _ = _normalise(A, _as1d(b))
+    Ae, be, _ = _normalise(_as2d(Aeq, n), _as1d(beq))
+    x = np.zeros(n)
+    size = _scale(bn, be)
+    for _ in range(4):
+        b0, e0 = bn - An @ x, be - Ae @ x
+        cap = _scale(b0, e0) or 1.0
+        res = chebyshev_ball(An, b0, Ae, e0, r_max=cap)
+        if res.status == "infeasible":
+            return None
+        if res.status != "optimal":
+            raise NumericalError(f"Chebyshev-centre LP ended {res.status} with a capped radius")
+        x = x + res.x[:-1]
+        new = _scale(bn - An @ x, be - Ae @ x)
+        if not new < 0.1 * size:
+            break
+        size = new
+    return x
 
 
 def implicit_equalities(

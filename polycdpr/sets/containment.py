@@ -215,6 +215,27 @@ def _scale(*arrays: Array) -> float:
     return s
 
 
+#: the floating-point resolution of a difference in units of the magnitudes subtracted
+#: (a few ulps): not a tolerance, the floor below which no comparison resolves anything
+_ULPS = 8.0 * float(np.finfo(float).eps)
+
+
+def _row_scale(An: Array, bn: Array, h: Array, x0: Array, t: float) -> float:
+    """The scale against which the slacks ``bn - h`` of unit rows are judged.
+
+    Measured from ``x0``, a point of the inner set: ``max |bn - An x0|`` and
+    ``max |h - An x0|`` (the distances of the outer rows and of the inner set's
+    support from ``x0``), so that translating both sets leaves the verdict
+    unchanged; plus, in units of ``t``, the rounding floor of the unshifted
+    numbers (a few ulps of ``|bn|`` and ``|h|``).
+    """
+    c = An @ x0
+    rel = _scale(bn - c, h - c)
+    if t > 0:
+        rel += _ULPS * _scale(bn, h) / t
+    return rel
+
+
 def _push(point: Array, direction: Array, a: Array, b: float, scale: float) -> Array:
     """``point + s·direction`` with ``a·x - b >= max(scale, 1)``, for ``a·direction > 0``.
 
@@ -251,7 +272,7 @@ def _v_in_rows(
     j = np.argmax(vals, axis=0)
     h = vals[j, np.arange(vals.shape[1])]
     slack = bn - h
-    scale = _scale(bn, h)
+    scale = _row_scale(An, bn, h, X.mean(axis=0), t)
     dirs = _recession_directions(V)
     if dirs.shape[0]:
         rv = dirs @ An.T  # (r, m), unit directions against unit rows
@@ -298,10 +319,10 @@ def _zonotope_in_h(outer: HPolytope, inner: Zonotope, tol: float | None) -> Cont
     slack = (b - h) / n
     i = int(np.argmin(slack))
     margin = float(slack[i])
-    # the scale is needed only to judge a negative margin
-    if margin >= 0.0 or margin >= -rtol(tol) * max(
-        float(np.abs(b / n).max()), float(np.abs(h / n).max()), TINY
-    ):
+    # the scale is needed only to judge a negative margin; measured from the centre, so
+    # that it does not depend on where the origin is
+    t = rtol(tol)
+    if margin >= 0.0 or margin >= -t * _row_scale(A / n[:, None], b / n, h / n, c, t):
         return ContainmentResult(True, margin, None, "zonotope-in-H")
     w = c + inner.generators @ np.sign(AG[i])
     return ContainmentResult(False, margin, w, "zonotope-in-H")
@@ -323,11 +344,13 @@ def _h_in_h(outer: HPolytope, inner: HPolytope, tol: float | None) -> Containmen
         return ContainmentResult(True, float("inf"), None, method)
     h = np.asarray(inner.support(An), dtype=float).reshape(-1)
     slack = bn - h
-    scale = _scale(bn, h)
-    ok, margin, i = _from_slacks(slack, scale, lp_rtol(tol))
+    t = lp_rtol(tol)
+    x0 = inner._origin()
+    scale = _row_scale(An, bn, h, x0, t)
+    ok, margin, i = _from_slacks(slack, scale, t)
     if ok:
         return ContainmentResult(True, margin, None, method)
-    w = _h_witness(inner, An[i], float(bn[i]), scale)
+    w = _h_witness(inner, An[i], float(bn[i]), scale, x0)
     return ContainmentResult(False, margin, _polish(inner, w, An[i], float(bn[i])), method)
 
 
@@ -350,20 +373,23 @@ def _polish(inner: HPolytope, w: Array, a: Array, b: float) -> Array:
     return w
 
 
-def _h_witness(inner: HPolytope, a: Array, b: float, scale: float) -> Array:
+def _h_witness(inner: HPolytope, a: Array, b: float, scale: float, x0: Array) -> Array:
     """A point of the H-polytope ``inner`` with ``a·x > b`` (known to exist).
 
     Algorithm
     ---------
     The LP ``max a·x`` over ``inner ∩ {a·x <= b + max(scale, 1)}``: the extra
     row keeps it bounded when the inner set is unbounded along ``a``, and its
-    maximiser lies beyond the outer row by ``min(h(a), b + max(scale, 1)) - b``.
+    maximiser lies beyond the outer row by ``min(h(a), b + scale) - b`` (``scale``
+    the size of the comparison, measured from the point ``x0`` of ``inner``,
+    around which the LP is solved).
     """
     from polycdpr.sets import _lp
 
-    cap = b + max(scale, 1.0)
+    cap = b + scale
     _, X = _lp.support_values(
-        a[None, :], np.vstack((inner.A, a)), np.append(inner.b, cap), inner.Aeq, inner.beq
+        a[None, :], np.vstack((inner.A, a)), np.append(inner.b, cap), inner.Aeq, inner.beq,
+        origin=x0,
     )
     return X[0]
 
@@ -382,7 +408,10 @@ def _v_in_v(outer: VPolytope, inner: VPolytope, tol: float | None) -> Containmen
         return ContainmentResult(False, float("-inf"), X[0].copy(), method)
     t = lp_rtol(tol)
     Vo = outer.vertices
-    scale = _scale(X, Vo)
+    # the size of the sets measured from the outer centroid (the frame hull_distance
+    # solves in): translation invariant; plus the rounding floor of the coordinates
+    c = Vo.mean(axis=0)
+    scale = _scale(X - c, Vo - c) + _ULPS * _scale(X, Vo) / t
     # An inner vertex that is (within rtol) an outer vertex is in the outer set: no
     # LP for it.  Besides saving LPs, this avoids the degenerate LP (optimum 0 at a
     # vertex of the hull) on which Clarabel may stop at "almost solved", e.g. in
@@ -427,10 +456,11 @@ def _box_in_box(outer: Box, inner: Box, tol: float | None) -> ContainmentResult:
     s_hi = hi_o - hi_i
     s_lo = lo_i - lo_o
     slack = np.concatenate((s_hi, s_lo))
-    scale = max(
-        float(np.abs(hi_o).max(initial=0.0)), float(np.abs(lo_o).max(initial=0.0)),
-        float(np.abs(hi_i).max(initial=0.0)), float(np.abs(lo_i).max(initial=0.0)), TINY,
-    )
+    # bounds measured from the inner centre (translation invariant), as in every other pair
+    c = 0.5 * (lo_i + hi_i)
+    scale = _scale(hi_o - c, lo_o - c, hi_i - c, lo_i - c)
+    if t > 0:
+        scale += _ULPS * _scale(hi_o, lo_o, hi_i, lo_i) / t
     ok, margin, i = _from_slacks(slack, scale, t)
     if ok:
         return ContainmentResult(True, margin, None, "box-in-box")

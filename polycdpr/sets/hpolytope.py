@@ -72,6 +72,9 @@ class HPolytope(ConvexSet):
         self._dim: int | None = None
         self._v: VPolytope | None = None
         self._minimal: HPolytope | None = None
+        # a point deep inside (None until is_empty() ran, or if empty): the reference
+        # point that makes scales and LPs independent of where the origin is
+        self._x0: Array | None = None
 
     # ---- attributes ----------------------------------------------------------
 
@@ -106,14 +109,27 @@ class HPolytope(ConvexSet):
 
         Algorithm
         ---------
-        Feasibility of the Chebyshev-centre LP (capped radius), by Clarabel.
+        Feasibility of the Chebyshev-centre LP (capped radius), by Clarabel,
+        refined around its own answer (:func:`polycdpr.sets._lp.interior_point`),
+        so that a set far from the origin is judged at its own size: a gap of
+        1e-3 between two half-spaces at x = 1e6 is an empty set.
         """
         if self._empty is None:
-            An, bn, _ = _lp._normalise(self._A, self._b)
-            cap = _lp._scale(bn, self._beq) or 1.0
-            res = _lp.chebyshev_ball(An, bn, self._Aeq, self._beq, r_max=cap)
-            self._empty = res.status == "infeasible"
+            self._x0 = _lp.interior_point(self._A, self._b, self._Aeq, self._beq)
+            self._empty = self._x0 is None
         return self._empty
+
+    def _origin(self) -> Array:
+        """The cached interior point (the set must be non-empty)."""
+        if self._x0 is None:
+            if self._empty is not None and not self._empty:
+                # emptiness was decided elsewhere (e.g. set by a constructor): find the point
+                self._x0 = _lp.interior_point(self._A, self._b, self._Aeq, self._beq)
+            elif self.is_empty():
+                raise InvalidInputError("an empty set has no interior point")
+            if self._x0 is None:
+                raise NumericalError("no point found in a set known to be non-empty")
+        return self._x0
 
     def is_bounded(self) -> bool:
         """Whether the set is bounded (the empty set is).
@@ -144,7 +160,8 @@ class HPolytope(ConvexSet):
                 self._dim = self._minimal._dim_of_equalities()
             else:
                 P = self.normalized()
-                imp = _lp.implicit_equalities(P.A, P.b, P.Aeq, P.beq)
+                x0 = self._origin()
+                imp = _lp.implicit_equalities(P.A, P.b - P.A @ x0, P.Aeq, P.beq - P.Aeq @ x0)
                 if imp is None:
                     self._empty, self._dim = True, -1
                 else:
@@ -158,8 +175,11 @@ class HPolytope(ConvexSet):
         """Which rows of ``X`` satisfy every constraint, within ``rtol(tol)``.
 
         A row ``a·x <= b`` (normalised to ``||a|| = 1``) holds when
-        ``a·x - b <= tol * max(||x||, max_j |b_j|)`` (the point's and the set's
-        magnitudes); equalities likewise with ``|.|``.
+        ``a·x - b <= tol * max(||x - x0||, max_j |b_j - a_j·x0|)`` plus the
+        rounding error of ``a·x - b`` (a few ulps of ``||x||`` and ``|b|``), with
+        ``x0`` an interior point: the point's and the set's magnitudes measured
+        from the set itself, so that the verdict does not depend on where the
+        origin is; equalities likewise with ``|.|``.
         Returns an (N,) bool array, or a bool for a single point (d,).
         """
         P, single = as_points("X", X, self.ambient_dim)
@@ -167,7 +187,7 @@ class HPolytope(ConvexSet):
         if self.is_empty():
             out = np.zeros(P.shape[0], dtype=bool)
         else:
-            out = _satisfies(self._A, self._b, self._Aeq, self._beq, P, rt)
+            out = _satisfies(self._A, self._b, self._Aeq, self._beq, P, rt, self._origin())
         return bool(out[0]) if single else out
 
     # ---- support function ----------------------------------------------------
@@ -195,7 +215,9 @@ class HPolytope(ConvexSet):
         if self._v is not None and self._v.is_bounded():
             vals = self._v.support(Dm)
         else:
-            vals, _ = _lp.support_values(Dm, self._A, self._b, self._Aeq, self._beq)
+            vals, _ = _lp.support_values(
+                Dm, self._A, self._b, self._Aeq, self._beq, origin=self._origin()
+            )
         return float(vals[0]) if single else vals
 
     # ---- conversions -----------------------------------------------------------
@@ -295,6 +317,7 @@ class HPolytope(ConvexSet):
         Ae, be = _unit_or_flag(self._Aeq, self._beq, equality=True)
         out = HPolytope(A, b, Ae, be)
         out._empty, out._bounded, out._dim = self._empty, self._bounded, self._dim
+        out._x0 = self._x0
         return out
 
     def minimal(self, tol: float | None = None) -> HPolytope:
@@ -310,7 +333,9 @@ class HPolytope(ConvexSet):
         Implicit equalities by iterated common-slack LPs, redundancy by one LP
         per row tested against the rows kept so far (Fukuda, "Polyhedral
         computation", 2020, sections 7.1-7.2), all in Clarabel, after row
-        normalisation.
+        normalisation and in coordinates centred on an interior point (so
+        that "tight" and "redundant" are judged relative to the set's size,
+        not to its distance from the origin).
         """
         if tol is None and self._minimal is not None:
             return self._minimal
@@ -319,13 +344,16 @@ class HPolytope(ConvexSet):
             out = _empty_h(d)
         else:
             P = self.normalized()
-            imp = _lp.implicit_equalities(P.A, P.b, P.Aeq, P.beq, tol)
+            # y = x - x0: offsets of the size of the set
+            x0 = self._origin()
+            Pb, Pbeq = P.b - P.A @ x0, P.beq - P.Aeq @ x0
+            imp = _lp.implicit_equalities(P.A, Pb, P.Aeq, Pbeq, tol)
             if imp is None:
                 out = _empty_h(d)
             else:
                 E = np.vstack([P.Aeq, P.A[imp]])
-                e = np.concatenate([P.beq, P.b[imp]])
-                A, b = P.A[~imp], P.b[~imp]
+                e = np.concatenate([Pbeq, Pb[imp]])
+                A, b = P.A[~imp], Pb[~imp]
                 basis, x_p = _orthonormal_equalities(E, e)
                 # project the inequalities onto the affine hull {x_p + null(basis)}
                 if basis.shape[0]:
@@ -336,9 +364,10 @@ class HPolytope(ConvexSet):
                 if A.shape[0]:
                     red = _lp.redundant_rows(A, b, basis, basis @ x_p, tol)
                     A, b = A[~red], b[~red]
-                out = HPolytope(A, b, basis, basis @ x_p)
+                out = HPolytope(A, b + A @ x0, basis, basis @ x_p + basis @ x0)
                 out._empty = False
                 out._dim = d - basis.shape[0]
+                out._x0 = x0
         out._minimal = out
         if tol is None:
             self._minimal = out
@@ -372,15 +401,18 @@ class HPolytope(ConvexSet):
             # an affine subspace: a point (radius 0) or unbounded balls
             basis, x_p = _orthonormal_equalities(P.Aeq, P.beq)
             return x_p, (0.0 if basis.shape[0] == self.ambient_dim else float(np.inf))
-        # P.A is already projected onto the affine hull, so its row norms are the relative ones
-        res = _lp.chebyshev_ball(P.A, P.b, P.Aeq, P.beq)
+        # P.A is already projected onto the affine hull, so its row norms are the relative
+        # ones; the LP is solved around an interior point (offsets of the set's size)
+        x0 = self._origin()
+        Pb, Pbeq = P.b - P.A @ x0, P.beq - P.Aeq @ x0
+        res = _lp.chebyshev_ball(P.A, Pb, P.Aeq, Pbeq)
         if res.status == "optimal":
-            return res.x[:-1].copy(), max(float(res.x[-1]), 0.0)
+            return res.x[:-1] + x0, max(float(res.x[-1]), 0.0)
         if res.status == "unbounded":
-            cap = _lp._scale(P.b, P.beq) or 1.0
-            res = _lp.chebyshev_ball(P.A, P.b, P.Aeq, P.beq, r_max=cap)
+            cap = _lp._scale(Pb, Pbeq) or 1.0
+            res = _lp.chebyshev_ball(P.A, Pb, P.Aeq, Pbeq, r_max=cap)
             if res.status == "optimal":
-                return res.x[:-1].copy(), float(np.inf)
+                return res.x[:-1] + x0, float(np.inf)
         raise NumericalError(f"Chebyshev-centre LP ended {res.status} on a non-empty set")
 
     def __repr__(self) -> str:
@@ -442,21 +474,35 @@ def _unit_or_flag(A: Array, b: Array, *, equality: bool) -> tuple[Array, Array]:
     return An, bn
 
 
-def _satisfies(A: Array, b: Array, Aeq: Array, beq: Array, X: Array, rt: float) -> Any:
-    """Vectorised membership with normalised rows and a relative scale.
+#: the floating-point resolution of ``a·x - b`` in units of ``||x|| + |b|`` (a few ulps):
+#: not a tolerance, the floor below which no comparison can resolve anything
+_ULPS = 8.0 * float(np.finfo(float).eps)
 
-    The scale of a comparison is ``max(||x||, max |b|)`` over the normalised
-    rows: the magnitude of the point and of the set's own offsets, so that the
-    rounding error of a computed representation (which is relative to the
-    set's size, not to the point) is tolerated even for points near the origin.
+
+def _satisfies(
+    A: Array, b: Array, Aeq: Array, beq: Array, X: Array, rt: float, x0: Array
+) -> Any:
+    """Vectorised membership with normalised rows and a translation-invariant scale.
+
+    With ``x0`` a point of the set, the scale of a comparison is
+    ``max(||x - x0||, max |b - A x0|)`` over the normalised rows: the distance
+    of the point from the set and the set's own size, so that the rounding
+    error of a computed representation (relative to the set's size) is
+    tolerated even for points near the set, and a unit box centred at 1e6
+    gets the same verdicts as one centred at 0.  The rounding floor of
+    evaluating ``a·x - b`` at the magnitudes involved is added when ``rt > 0``.
     """
     An, bn, _ = _lp._normalise(A, b)
     En, en, _ = _lp._normalise(Aeq, beq)
-    size = _lp._scale(bn, en)
-    thr = rt * np.maximum(np.maximum(np.linalg.norm(X, axis=1), size), tolerance.TINY)
+    b0, e0 = bn - An @ x0, en - En @ x0
+    size = _lp._scale(b0, e0)
+    Y = X - x0
+    thr = rt * np.maximum(np.maximum(np.linalg.norm(Y, axis=1), size), tolerance.TINY)
+    if rt > 0:
+        thr = thr + _ULPS * (np.linalg.norm(X, axis=1) + _lp._scale(bn, en))
     ok = np.ones(X.shape[0], dtype=bool)
     if An.shape[0]:
-        ok &= (X @ An.T - bn <= thr[:, None]).all(axis=1)
+        ok &= (Y @ An.T - b0 <= thr[:, None]).all(axis=1)
     if En.shape[0]:
-        ok &= (np.abs(X @ En.T - en) <= thr[:, None]).all(axis=1)
+        ok &= (np.abs(Y @ En.T - e0) <= thr[:, None]).all(axis=1)
     return ok

@@ -125,7 +125,10 @@ class VPolytope(ConvexSet):
         Through the cached H-representation when it exists (vectorised);
         otherwise one LP per point for the infinity-norm distance to the set
         (:func:`polycdpr.sets._lp.hull_distance`), accepted below
-        ``lp_rtol(tol) * max(||x||, size of the set)``.
+        ``lp_rtol(tol) * max(||x - c||, size of the set)`` with ``c`` the centroid
+        of the points and sizes measured from it (so that the verdict does not
+        depend on where the origin is), plus the rounding floor of the
+        coordinates (a few ulps).
         """
         P, single = as_points("X", X, self.ambient_dim)
         if self.is_empty():
@@ -136,10 +139,12 @@ class VPolytope(ConvexSet):
             out = np.zeros(0, dtype=bool)
         else:
             dist = _lp.hull_distance(P, self._V, self._R, self._L)
-            size = float(np.abs(self._V).max())
-            thr = tolerance.lp_rtol(tol) * np.maximum(
-                np.maximum(np.abs(P).max(axis=1), size), tolerance.TINY
-            )
+            c = self._V.mean(axis=0)
+            size = float(np.abs(self._V - c).max())
+            t = tolerance.lp_rtol(tol)
+            thr = t * np.maximum(
+                np.maximum(np.abs(P - c).max(axis=1), size), tolerance.TINY
+            ) + _ULPS * np.maximum(np.abs(P).max(axis=1), float(np.abs(self._V).max()))
             out = dist <= thr
         return bool(out[0]) if single else out
 
@@ -249,7 +254,11 @@ class VPolytope(ConvexSet):
             R = R[np.linalg.norm(R, axis=1) > tolerance.rtol()]
             R = _unit(R)
         rt = tolerance.lp_rtol(tol)
-        size = max(float(np.abs(V).max()), float(np.ptp(V, axis=0).max(initial=0.0)))
+        # the set's extent, not its distance from the origin; the rounding floor of the
+        # coordinates for a set smaller than their ulps
+        size = max(
+            float(np.ptp(V, axis=0).max(initial=0.0)), _ULPS * float(np.abs(V).max()) / rt
+        )
         keep_r = np.ones(R.shape[0], dtype=bool)
         for i in range(R.shape[0]):
             keep_r[i] = False
@@ -306,6 +315,11 @@ def _extreme_points_bounded(V: Array, k: int) -> NDArray[np.intp] | None:
     except (QhullError, ValueError):
         return None
     return first[np.sort(hull.vertices)]
+
+
+#: the floating-point resolution of coordinates in units of their magnitude (a few ulps):
+#: not a tolerance, the floor below which no comparison resolves anything
+_ULPS = 8.0 * float(np.finfo(float).eps)
 
 
 def _unit(M: Array) -> Array:

@@ -444,3 +444,48 @@ def test_every_pair_random_shapes(
         assert inner.contains_points(w)
         if want < -1e-5:
             assert not outer.contains_points(w)
+
+
+# ---- translation invariance (the scale is the sets' size, not their distance from 0) -------
+
+
+@pytest.mark.parametrize("outer_kind", KINDS)
+@pytest.mark.parametrize("inner_kind", KINDS)
+@pytest.mark.parametrize("centre", [0.0, 1e6])
+def test_verdict_does_not_depend_on_the_origin(
+    outer_kind: str, inner_kind: str, centre: float
+) -> None:
+    """A unit box does not contain a box 1e-6 larger, wherever both are.
+
+    The 1e-6 excess is 1e3 times the default tolerance relative to the boxes'
+    size; it used to be accepted at (1e6, 1e6, 1e6), where a tolerance relative
+    to ``max |b|`` (1e6) allowed 0.1 (LP) or 1e-3 (closed form).  Oracle: the
+    excess in closed form.
+    """
+    c = np.full(3, centre)
+    G = np.eye(3)
+    outer = build(outer_kind, c, G)
+    inner = build(inner_kind, c, (1.0 + 1e-6) * G)
+    res = contains(outer, inner)
+    assert not res.contained
+    if not (outer_kind == "V" and inner_kind == "V"):
+        assert res.margin == pytest.approx(-1e-6, rel=1e-3)
+    w = witness(res)
+    assert np.max(np.abs(w - c)) > 1.0 + 5e-7  # outside the outer box (oracle: its bounds)
+    assert np.max(np.abs(w - c)) <= 1.0 + 1e-6 + 1e-9  # inside the inner box
+    assert contains(inner, outer)  # the other way round holds
+    assert contains(outer, build(inner_kind, c, (1.0 - 1e-6) * G))
+
+
+@pytest.mark.parametrize("outer_kind", ["H", "V"])
+def test_distinct_far_points_are_not_contained(outer_kind: str) -> None:
+    """Two points 1e-6 apart at 1e6 (ulp 1e-10) are distinct sets; a scale taken from
+    the coordinates (1e6) used to excuse the difference."""
+    p, q = np.array([1e6, 1e6]), np.array([1e6, 1e6 + 1e-6])
+    P = VPolytope(p[None])
+    outer: ConvexSet = P.to_h() if outer_kind == "H" else P
+    res = contains(outer, VPolytope(q[None]))
+    assert not res.contained
+    assert res.margin == pytest.approx(-1e-6, rel=1e-3)
+    assert np.array_equal(witness(res), q)
+    assert contains(outer, VPolytope(p[None]))

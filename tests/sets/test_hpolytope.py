@@ -392,3 +392,83 @@ def test_rank_deficient_maps_give_flat_images(seed: int, n: int, p: int) -> None
     D = rng.standard_normal((8, p))
     np.testing.assert_allclose(img.support(D), (D @ inside.T).max(axis=1),
                                rtol=1e-6, atol=1e-7 * np.abs(inside).max())
+
+
+# ---- far from the origin: scales are the set's own size, not max |b| ---------------------
+
+
+def far_box(centre: float, half: float, d: int = 3) -> HPolytope:
+    return box(d, centre - half, centre + half)
+
+
+def test_far_gap_is_empty() -> None:
+    """x <= 1e6 and x >= 1e6 + 1e-3: empty (the gap is 1e4 ulps wide).  At unit size the
+    capped Chebyshev LP saw a relative infeasibility of 1e-9 and called it feasible; to_v
+    then failed with NumericalError instead of returning the empty set."""
+    P = HPolytope([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]],
+                  [1e6, -(1e6 + 1e-3), 1.0, 1.0])
+    assert P.is_empty()
+    assert P.dim() == -1
+    assert P.to_v().vertices.shape == (0, 2)
+    # the same gap near the origin, for comparison
+    assert HPolytope([[1.0], [-1.0]], [0.0, -1e-3]).is_empty()
+
+
+@pytest.mark.parametrize("centre", [0.0, 1e6])
+@pytest.mark.parametrize("half", [1e-6, 1.0, 1e6])
+def test_far_box_dim_minimal_chebyshev_support(centre: float, half: float) -> None:
+    """Oracle: the closed forms of a box.  A box of half-width 1e-6 centred at 1e6 was
+    reported as a point (dim 0, radius 0, minimal() without inequalities): the
+    implicit-equality test used a slack threshold relative to max |b| = 1e6."""
+    P = far_box(centre, half)
+    hi, lo = P.b[0], -P.b[3]  # the bounds as stored (centre ± half, rounded)
+    assert P.dim() == 3
+    M = P.minimal()
+    assert M.A.shape == (6, 3) and M.Aeq.shape == (0, 3)
+    x, r = P.chebyshev_center()
+    assert r == pytest.approx((hi - lo) / 2, rel=1e-6)
+    np.testing.assert_allclose(x, (hi + lo) / 2, rtol=0, atol=1e-6 * half)
+    D = np.array([[1.0, 0.0, 0.0], [1.0, 1.0, 1.0], [-1.0, 2.0, 0.5]])
+    want = np.where(D > 0, D * hi, D * lo).sum(axis=1)
+    got = far_box(centre, half).support(D)  # fresh: by LP, not from cached vertices
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-8 * half + 1e-15 * abs(centre))
+
+
+def test_far_cut_row_is_not_redundant() -> None:
+    """A row cutting 1e-6 off a unit box at 1e6 is kept by minimal() and decides
+    membership (oracle: the rows evaluated exactly on points 1e-7 from the cut)."""
+    c = 1e6
+    A = np.vstack([np.eye(3), -np.eye(3), [[1.0, 0.0, 0.0]]])
+    b = np.concatenate([np.full(3, c + 1.0), -np.full(3, c - 1.0), [c + 1.0 - 1e-6]])
+    P = HPolytope(A, b)
+    M = P.minimal()
+    assert M.A.shape == (6, 3)
+    X = np.array([[c + 1.0 - 1e-6 + 1e-7, c, c], [c + 1.0 - 1e-6 - 1e-7, c, c]])
+    want = (X @ A.T <= b).all(axis=1)
+    assert want.tolist() == [False, True]
+    assert P.contains_points(X).tolist() == want.tolist()
+    assert M.contains_points(X).tolist() == want.tolist()
+    assert P.to_v().contains_points(X).tolist() == want.tolist()
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), centre=st.sampled_from([1e3, 1e6]),
+       unit=st.sampled_from([1e-6, 1.0, 1e6]))
+def test_translation_and_units_do_not_change_answers(seed: int, centre: float, unit: float) -> None:
+    """The same polytope scaled by ``unit`` and moved by ``centre·unit`` gives the same
+    facet count, dimension and membership verdicts (oracle: scipy's
+    HalfspaceIntersection vertex count and the exact rows at the origin)."""
+    P0, c = random_polytope(seed)
+    hs = HalfspaceIntersection(np.hstack([P0.A, -P0.b[:, None]]), c)
+    nv = ConvexHull(hs.intersections).vertices.size
+    shift = np.full(3, centre)
+    P = HPolytope(P0.A, unit * (P0.b + P0.A @ shift))
+    assert P.dim() == 3
+    assert P.minimal().A.shape[0] == P0.minimal().A.shape[0]
+    assert P.to_v().vertices.shape[0] == nv
+    rng = np.random.default_rng(seed)
+    X0 = c + rng.normal(size=(200, 3))
+    slack = (P0.A @ X0.T - P0.b[:, None]).max(axis=0)
+    clear = np.abs(slack) > 1e-5  # far enough from the boundary to have one answer
+    got = P.contains_points(unit * (X0 + shift))
+    assert got[clear].tolist() == (slack <= 0)[clear].tolist()

@@ -256,3 +256,20 @@ def test_minimal_of_flat_point_cloud() -> None:
     seg = VPolytope(np.outer(np.linspace(0, 1, 7), [1.0, 2.0, 3.0])).minimal()
     assert seg.vertices.shape[0] == 2
     assert VPolytope(np.ones((5, 3))).minimal().vertices.shape == (1, 3)
+
+
+@pytest.mark.parametrize("centre", [0.0, 1e6])
+def test_far_membership_and_minimal(centre: float) -> None:
+    """The same point cloud at the origin and at 1e6: same extreme points, and a point
+    1e-5 beyond a vertex is outside (it was accepted at 1e6, where the threshold was
+    1e-7 of max |V| = 1e6).  Oracle: scipy's ConvexHull of the cloud at the origin."""
+    rng = np.random.default_rng(3)
+    V0 = rng.normal(size=(12, 3))
+    V = VPolytope(V0 + centre)
+    top = V0[np.argmax(V0[:, 0])]
+    e = np.array([1e-5, 0.0, 0.0])
+    X = np.vstack([V0.mean(axis=0), top + e, top - e]) + centre
+    assert V.contains_points(X).tolist() == [True, False, True]
+    ext = np.sort(ConvexHull(V0).vertices)
+    got = VPolytope(V0 + centre).minimal().vertices - centre
+    np.testing.assert_allclose(got, V0[ext], atol=1e-9)
