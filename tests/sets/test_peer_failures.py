@@ -218,3 +218,87 @@ def test_linear_map_distributes_over_minkowski_sum(
     rhs = (P + Q).linear_map(M)
     assert contains(lhs, rhs)
     assert contains(rhs, lhs)
+
+
+# ---- CASPR: solver failure read as "infeasible" ------------------------------------------
+
+
+def _fresh_sets() -> list[ConvexSet]:
+    from polycdpr.sets import HPolytope
+
+    sq = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    return [HPolytope(sq, np.ones(4)), HPolytope(sq, [1.0, 1.0, 1.0, -2.0])]  # square, empty
+
+
+@pytest.mark.parametrize("which", ["square", "empty"])
+@pytest.mark.parametrize(
+    "query",
+    ["is_empty", "is_bounded", "dim", "contains_points", "support", "minimal",
+     "chebyshev_center", "to_v", "contains(H, H)", "contains(V, H)"],
+)
+def test_every_lp_route_raises_when_both_solvers_fail(
+    monkeypatch: pytest.MonkeyPatch, which: str, query: str
+) -> None:
+    """Clarabel stops without a verdict and HiGHS fails too: every public query on a
+    fresh H-polytope (a square, or an empty set, so that "empty" is never a safe
+    guess) raises NumericalError; none answers False, empty or unbounded.  (V in H
+    needs no LP: vertices against rows.)"""
+    import types
+
+    import scipy.optimize
+
+    from polycdpr.errors import NumericalError
+    from polycdpr.sets import HPolytope, _cdd, _lp
+
+    P = _fresh_sets()[0 if which == "square" else 1]
+    other = VPolytope([[0.0, 0.0], [0.5, 0.0], [0.0, 0.5]])
+
+    def highs_fails(*args: object, **kwargs: object) -> types.SimpleNamespace:
+        return types.SimpleNamespace(status=4, message="numerical difficulties (mocked)")
+
+    monkeypatch.setattr(_lp, "_STATUS", {})  # no Clarabel status is a verdict
+    monkeypatch.setattr(scipy.optimize, "linprog", highs_fails)
+    # cdd's own simplex (the interior point of H-to-V) is not a solver under test
+    monkeypatch.setattr(_cdd, "_interior_point", lambda A, b, E, e, cap: (
+        _lp.interior_point(A, b, E, e)))
+    calls = {
+        "is_empty": lambda: P.is_empty(),
+        "is_bounded": lambda: P.is_bounded(),
+        "dim": lambda: P.dim(),
+        "contains_points": lambda: P.contains_points(np.zeros(2)),
+        "support": lambda: P.support(np.ones(2)),
+        "minimal": lambda: P.minimal(),
+        "chebyshev_center": lambda: P.chebyshev_center(),
+        "to_v": lambda: P.to_v(),
+        "contains(H, H)": lambda: contains(P, HPolytope(np.eye(2), np.ones(2))),
+        "contains(V, H)": lambda: contains(other, P),
+    }
+    with pytest.raises(NumericalError):
+        calls[query]()
+
+
+@pytest.mark.parametrize("route", ["H-to-V", "V-to-H"])
+def test_cdd_failure_raises_not_empty(monkeypatch: pytest.MonkeyPatch, route: str) -> None:
+    """cdd's "numerical inconsistency" (RuntimeError) on every attempt: NumericalError,
+    never an empty or partial answer."""
+    import cdd
+
+    from polycdpr.errors import NumericalError
+    from polycdpr.sets import HPolytope
+
+    real = cdd.polyhedron_from_matrix
+
+    def broken(mat: object, *args: object, **kwargs: object) -> object:
+        if getattr(mat, "rep_type", None) == (
+            cdd.RepType.INEQUALITY if route == "H-to-V" else cdd.RepType.GENERATOR
+        ):
+            raise RuntimeError("numerical inconsistency (mocked)")
+        return real(mat, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(cdd, "polyhedron_from_matrix", broken)
+    sq = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    with pytest.raises(NumericalError):
+        if route == "H-to-V":
+            HPolytope(sq, np.ones(4)).to_v()
+        else:
+            VPolytope([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).to_h()
