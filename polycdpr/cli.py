@@ -6,19 +6,23 @@
     polycdpr robots                   list the bundled robots
     polycdpr show ROBOT               print one robot
     polycdpr check ROBOT --pose ... --rts ... [--limits ...]      twist feasibility at one pose
+    polycdpr wrench ROBOT --pose ... --rws ... [--tensions ...] [--gravity]
+                                      wrench feasibility at one pose
     polycdpr workspace ROBOT --rts ... --grid ... [--out F] [--plot F.png]   over a grid
+    polycdpr workspace ROBOT --wrench --rws ... --grid ...        wrench feasible workspace
+    polycdpr workspace ROBOT --twist --wrench --rts ... --rws ... --grid ...   both at once
 
 ``ROBOT`` is a bundled robot's name or a path to a robot TOML file.  The set,
 pose and grid syntax is :mod:`polycdpr.cli_parse`'s (and ``docs/tutorial.md``).
 
-Exit status: 0 success (``check``: twist feasible), 1 a negative answer
-(``check``: not twist feasible; ``paper``: a statement does not hold), 2 an
+Exit status: 0 success (``check``, ``wrench``: feasible), 1 a negative answer
+(``check``, ``wrench``: not feasible; ``paper``: a statement does not hold), 2 an
 error, reported as one line ``polycdpr: error: ...`` on stderr, without a
 traceback.
 
 Each subcommand is one ``_add_<name>(subparsers)`` function that registers its
 parser and sets ``func`` to a ``_cmd_<name>(args) -> int`` function: a new
-subcommand (e.g. ``wrench``) is one more pair, listed in :data:`SUBCOMMANDS`.
+subcommand is one more pair, listed in :data:`SUBCOMMANDS`.
 """
 
 from __future__ import annotations
@@ -109,9 +113,9 @@ def _sets(robot: Any, args: argparse.Namespace) -> tuple[Any, Any]:
     return rts, acvs
 
 
-def _add_set_options(p: argparse.ArgumentParser) -> None:
+def _add_set_options(p: argparse.ArgumentParser, rts_required: bool = True) -> None:
     p.add_argument(
-        "--rts", required=True, metavar="SET",
+        "--rts", required=rts_required, metavar="SET",
         help="required twist set: '1' (every DOF in [-1, 1]), '-1:1,-0.5:0.5' (a box), "
         "'1,0.5' (symmetric per DOF) or a .json/.toml/.npz polytope file (m/s, rad/s)",
     )
@@ -124,9 +128,9 @@ def _add_set_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tol", type=float, default=None, help="relative tolerance (default: policy)")
 
 
-def _add_method_option(p: argparse.ArgumentParser) -> None:
+def _add_method_option(p: argparse.ArgumentParser, default: str | None = "cable-space") -> None:
     p.add_argument(
-        "--method", default="cable-space", metavar="NAME",
+        "--method", default=default, metavar="NAME",
         help="twist feasibility backend: cable-space (Problem 1, default), twist-space "
         "(Problem 2), lp, or one registered with polycdpr.twist.register_backend",
     )
@@ -250,17 +254,264 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
     return 0 if res else 1
 
 
+# --------------------------------------------------------------------------- wrench
+
+
+def _wrench_layout(robot: Any) -> tuple[int, int]:
+    """(force, moment) coordinate counts of the robot's wrench ``[force, moment]``."""
+    return int(robot.dp), int(robot.n) - int(robot.dp)
+
+
+def _margin_units(robot: Any, short: bool = False) -> str:
+    """The units of a capacity margin on this robot."""
+    if _wrench_layout(robot)[1] == 0:
+        return "N"
+    return "N, N·m" if short else "N along force directions, N·m along moment directions"
+
+
+def _add_wrench_options(p: argparse.ArgumentParser, rws_required: bool = True) -> None:
+    p.add_argument(
+        "--rws", required=rws_required, metavar="SET",
+        help="required wrench set: external wrenches [force, moment] the platform must "
+        "withstand (N, N·m): '100' (every coordinate in [-100, 100]), '100,20' (robots with "
+        "moments: +-100 N on every force, +-20 N·m on every moment), one item per wrench "
+        "coordinate ('-50:50,-50:50,-200:0'), or a .json/.toml/.npz polytope file",
+    )
+    p.add_argument(
+        "--tensions", metavar="SET",
+        help="tension limits (N): 'lo:hi' (every cable), 'lo:hi,lo:hi,...' (per cable) or a "
+        "polytope file; default: the robot file's tension limits",
+    )
+    p.add_argument(
+        "--gravity", action="store_true",
+        help="add the platform's weight (the robot file's mass, g = 9.81 m/s^2) to every "
+        "required wrench",
+    )
+
+
+def _wrench_sets(robot: Any, args: argparse.Namespace) -> tuple[Any, Any]:
+    """The RWS (R^n) and the tension set (R^m) of the options."""
+    from polycdpr.cli_parse import parse_rws, parse_tensions
+    from polycdpr.sets import Box
+
+    rws = parse_rws(args.rws, *_wrench_layout(robot), "--rws")
+    if args.tensions is not None:
+        tensions = parse_tensions(args.tensions, robot.m, "--tensions")
+    elif robot.tension_limits is not None:
+        tensions = Box(robot.tension_limits[:, 0], robot.tension_limits[:, 1])
+    else:
+        raise CommandError(
+            f"robot {robot.name!r} has no tension limits in its file; give --tensions"
+        )
+    if args.gravity and robot.mass is None:
+        raise CommandError(
+            f"--gravity: robot {robot.name!r} has no mass in its file (add 'mass = ...' in kg)"
+        )
+    return rws, tensions
+
+
+def _describe_rws(S: Any, robot: Any) -> str:
+    import numpy as np
+
+    from polycdpr.sets import Box
+
+    nf, nm = _wrench_layout(robot)
+    if isinstance(S, Box) and nm > 0:
+        lo, hi = np.asarray(S.lo), np.asarray(S.hi)
+        groups = [(lo[:nf], hi[:nf], "forces, N"), (lo[nf:], hi[nf:], "moments, N·m")]
+        if all(np.all(a == a[0]) and np.all(b == b[0]) for a, b, _ in groups):
+            return " x ".join(f"[{a[0]:g}, {b[0]:g}]^{a.size} ({what})" for a, b, what in groups)
+    text = _describe_set(S)
+    return text + (" (N)" if nm == 0 else " (forces N, moments N·m)")
+
+
+def _wrench_text(w: Any) -> str:
+    import numpy as np
+
+    return "(" + ", ".join(f"{x:g}" for x in np.asarray(w, dtype=float)) + ")"
+
+
+def _cable_subsets(W: Any, tensions: Any, tol: float | None) -> Any:
+    """Cable numbers (1-based) of the AWS facet subsets, or None where the facet index
+    does not name a cable subset (rank-deficient W, a tension set that is not a box)."""
+    import numpy as np
+
+    from polycdpr import wrench
+    from polycdpr.sets import Box
+
+    if not isinstance(tensions, Box):
+        return None
+    fac = wrench.aws_facets(W, tensions, tol=tol)
+    if not bool(fac.full_rank[0]):
+        return None
+    # a cable of zero tension range contributes no generator: map generators to cables
+    cables = np.flatnonzero(np.asarray(tensions.hi) > np.asarray(tensions.lo)) + 1
+    return cables[fac.subsets]
+
+
+def _wrench_violation_text(v: Any, subsets: Any, units: str) -> str:
+    at = f"at required wrench {_wrench_text(v.point)}"
+    if v.limit == "facet":
+        if subsets is not None:
+            f, sign = divmod(v.constraint, 2)
+            cables = ", ".join(str(int(c)) for c in subsets[f])
+            what = f"AWS facet {'-' if sign else '+'}n of cables {{{cables}}}"
+        else:
+            what = f"AWS facet row {v.constraint + 1}"
+        return f"{what} exceeded by {v.excess:.6g} ({units}) {at}"
+    if v.limit == "equality":
+        return (f"wrench outside the span of the cable wrenches (AWS equality "
+                f"{v.constraint + 1}) by {v.excess:.6g} {at}")
+    if v.limit in ("max", "min"):
+        return f"cable {v.constraint + 1} {v.limit} tension limit exceeded by {v.excess:.6g} N {at}"
+    return f"tension set row {v.constraint + 1} exceeded by {v.excess:.6g} N {at}"
+
+
+def _nominal_wrench(rws: Any) -> Any:
+    """The centre of the RWS (a box's or zonotope's centre, else its vertex mean)."""
+    import numpy as np
+
+    from polycdpr.sets import Zonotope
+
+    if isinstance(rws, Zonotope):
+        return np.asarray(rws.center, dtype=float)
+    return np.asarray(rws.to_v().vertices, dtype=float).mean(axis=0)
+
+
+def _add_wrench(sub: Any) -> None:
+    p = sub.add_parser(
+        "wrench", help="wrench feasibility at one pose",
+        description="Can the cables withstand every wrench of the required wrench set at "
+        "one pose, within their tension limits (W tau + w + w_e = 0, eq. (3) of the seed "
+        "paper)? Prints the verdict, the capacity margin (the distance from the required "
+        "wrenches to the boundary of the available wrench set: N along forces, N·m along "
+        "moments), the violations (AWS facet, i.e. cable subset, or cable, and required "
+        "wrench) and optionally a tension distribution. Exit status 0 feasible, 1 not, "
+        "2 error.",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="bundled robot name or robot TOML file")
+    p.add_argument(
+        "--pose", required=True,
+        help="x,y (2T); x,y,theta (1R2T, rad); x,y,z (3T); x,y,z,roll,pitch,yaw (3R3T, rad); "
+        "with --orientation, the position only",
+    )
+    p.add_argument("--orientation", help="the orientation apart from --pose: theta (1R2T) or "
+                   "roll,pitch,yaw (3R3T), rad")
+    _add_wrench_options(p)
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--method", default="wrench-space", metavar="NAME",
+        help="wrench feasibility backend: wrench-space (hyperplane shifting, margin = "
+        "capacity margin; default), tension-space (an LP per RWS vertex, margin in N of "
+        "tension), or one registered with polycdpr.wrench.register_backend",
+    )
+    group.add_argument("--cross-check", action="store_true",
+                       help="run every backend and fail (status 2) if they disagree")
+    p.add_argument(
+        "--distribution", choices=("lp", "qp"),
+        help="also print one tension vector for the nominal wrench (w_e plus the RWS "
+        "centre): lp = minimum 1-norm, qp = closest to the mid tensions",
+    )
+    p.add_argument("--tol", type=float, default=None, help="relative tolerance (default: policy)")
+    p.set_defaults(func=_cmd_wrench)
+
+
+def _one_pose(robot: Any, pose: str, orientation: str | None) -> tuple[Any, Any]:
+    """Position and orientation from --pose (full pose) or --pose and --orientation."""
+    from polycdpr.cli_parse import parse_pose
+
+    if orientation is None:
+        return parse_pose(pose, robot.dp, robot.pattern.orientation, "--pose")
+    position, _ = parse_pose(pose, robot.dp, "none", "--pose")
+    return position, _orientation(robot, orientation)
+
+
+def _pose_text(robot: Any, position: Any, orientation: Any) -> str:
+    import numpy as np
+
+    text = ", ".join(f"{v:g}" for v in position)
+    out = f"{robot.name} ({robot.motion_pattern}, {robot.m} cables) at ({text})"
+    if orientation is None:
+        return out
+    # + 0.0 turns -0 into 0
+    ori = np.array2string(np.asarray(orientation) + 0.0, precision=6, separator=", ",
+                          max_line_width=10**6)
+    return out + f", orientation {' '.join(ori.split())}"
+
+
+def _cmd_wrench(args: argparse.Namespace, out: TextIO) -> int:
+    from polycdpr import wrench
+
+    wrench.BACKENDS.get(args.method)
+    r = _robot(args.robot)
+    position, orientation = _one_pose(r, args.pose, args.orientation)
+    rws, tensions = _wrench_sets(r, args)
+    W = r.wrench_matrix(position, orientation)
+    we = r.gravity_wrench(position, orientation) if args.gravity else None
+    if args.cross_check:
+        results = wrench.cross_check(W, rws, tensions, tol=args.tol, external_wrench=we)
+    else:
+        results = {args.method: wrench.wrench_feasible(
+            W, rws, tensions, method=args.method, tol=args.tol, external_wrench=we)}
+    units = _margin_units(r)
+    cap = wrench.capacity_margin(W, rws, tensions, external_wrench=we, tol=args.tol)
+    out.write(f"robot:    {_pose_text(r, position, orientation)}\n")
+    out.write(f"RWS:      {_describe_rws(rws, r)}\n")
+    out.write(f"tensions: {_describe_set(tensions)} N\n")
+    if we is None:
+        out.write("external: none\n")
+    else:
+        out.write(f"external: weight of {r.mass:g} kg, w_e = {_wrench_text(we)}\n")
+    out.write(f"capacity margin: {cap:.6g} ({units})\n")
+    for name, rr in results.items():
+        verdict = "wrench feasible" if rr else "NOT wrench feasible"
+        kind = {"wrench-space": "capacity margin", "tension-space": "N, tension margin"}
+        tag = f" ({kind[name]})" if name in kind else ""
+        out.write(f"{name:13s} {verdict}, margin {rr.margin:.6g}{tag}\n")
+    if args.cross_check:
+        out.write(f"cross-check: {len(results)} backends agree\n")
+    name, res = next(iter(results.items()))
+    subsets = _cable_subsets(W, tensions, args.tol) if res.violations else None
+    shown = res.violations[:MAX_VIOLATIONS]
+    for v in shown:
+        out.write(f"  violation ({name}): "
+                  f"{_wrench_violation_text(v, subsets, _margin_units(r, short=True))}\n")
+    if len(res.violations) > len(shown):
+        out.write(f"  ... and {len(res.violations) - len(shown)} more violations\n")
+    if args.distribution is not None:
+        w = _nominal_wrench(rws) + (0.0 if we is None else we)
+        dist = wrench.tension_distribution(W, w, tensions, method=args.distribution,
+                                           tol=args.tol)
+        how = {"lp": "minimum 1-norm", "qp": "closest to the mid tensions"}[args.distribution]
+        out.write(f"tension distribution ({args.distribution}, {how}) for w = "
+                  f"{_wrench_text(w)}:\n")
+        if dist.tensions is not None:
+            out.write("  " + ", ".join(f"cable {i + 1}: {t:.6g}"
+                                       for i, t in enumerate(dist.tensions)) + " N\n")
+        else:
+            out.write(f"  none: {dist.reason}\n")
+    return 0 if res else 1
+
+
 # --------------------------------------------------------------------------- workspace
 
 
 def _add_workspace(sub: Any) -> None:
     p = sub.add_parser(
-        "workspace", help="twist feasible workspace over a grid",
+        "workspace", help="twist and/or wrench feasible workspace over a grid",
         description="Sweep a grid of positions (constant orientation) and report the "
-        "feasible fraction and the connected components of the twist feasible workspace.",
+        "feasible fraction and the connected components of the feasible workspace. Which "
+        "test: --twist (the default) the twist feasible workspace (--rts, --limits); "
+        "--wrench the wrench feasible workspace (--rws, --tensions, --gravity); both flags "
+        "the combined workspace, where a pose is feasible when it passes both tests.",
     )
     p.add_argument("robot", metavar="ROBOT", help="bundled robot name or robot TOML file")
-    _add_set_options(p)
+    p.add_argument("--twist", action="store_true",
+                   help="the twist test (the default when --wrench is not given)")
+    p.add_argument("--wrench", action="store_true",
+                   help="the wrench test; with --twist, the combined (twist and wrench) test")
+    _add_set_options(p, rts_required=False)
+    _add_wrench_options(p, rws_required=False)
     p.add_argument(
         "--grid", required=True,
         help="'150x110' (cells over the robot's workspace bounds, or its frame) or "
@@ -268,7 +519,10 @@ def _add_workspace(sub: Any) -> None:
     )
     p.add_argument("--orientation", help="constant orientation: theta (1R2T) or "
                    "roll,pitch,yaw (3R3T), rad; default none / identity")
-    _add_method_option(p)
+    _add_method_option(p, default=None)
+    p.add_argument("--wrench-method", metavar="NAME",
+                   help="wrench feasibility backend: wrench-space (default, vectorised over "
+                   "poses), tension-space (LPs, slow) or a registered one")
     p.add_argument("--out", metavar="FILE", help="write per-pose results (.npz or .csv)")
     p.add_argument("--plot", metavar="FILE.png", help="write a map of the workspace (planar)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -289,33 +543,88 @@ def _progress(total: int, quiet: bool) -> tuple[Callable[[int, int], None] | Non
 
 
 def _write_results(path: Path, ws: Any, axes: Sequence[Any]) -> None:
+    """Per-pose results: positions, feasible, margin, component, then the metrics
+    (``mrcv`` (N, m) of a twist sweep; the two tests of a combined sweep)."""
     import numpy as np
 
     pos = ws.positions
+    metrics = dict(ws.metrics)
     if path.suffix.lower() == ".npz":
         extra = {f"axis_{k}": a for k, a in enumerate(axes)}
         np.savez_compressed(
-            path, positions=pos, feasible=ws.feasible, margin=ws.margin, mrcv=ws.mrcv,
-            shape=np.array(ws.grid.shape), labels=ws.labels(), **extra,
+            path, positions=pos, feasible=ws.feasible, margin=ws.margin,
+            shape=np.array(ws.grid.shape), labels=ws.labels(),
+            margin_units=np.array(ws.units), **metrics, **extra,
         )
         return
     names = ["x", "y", "z"][: pos.shape[1]]
     header = [*names, "feasible", "margin", "component"]
-    header += [f"mrcv_{i + 1}" for i in range(ws.mrcv.shape[1])]
-    data = np.column_stack([pos, ws.feasible.astype(float), ws.margin,
-                            ws.labels().astype(float), ws.mrcv])
-    fmt = ["%.10g"] * pos.shape[1] + ["%d", "%.10g", "%d"] + ["%.10g"] * ws.mrcv.shape[1]
-    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt=fmt)
+    columns = [pos, ws.feasible.astype(float), ws.margin, ws.labels().astype(float)]
+    fmt = ["%.10g"] * pos.shape[1] + ["%d", "%.10g", "%d"]
+    for key, value in metrics.items():
+        value = np.asarray(value, dtype=float)
+        if value.ndim == 1:
+            header.append(key)
+            fmt.append("%d" if key.endswith("feasible") else "%.10g")
+        else:
+            header += [f"{key}_{i + 1}" for i in range(value.shape[1])]
+            fmt += ["%.10g"] * value.shape[1]
+        columns.append(value)
+    np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(header),
+               comments="", fmt=fmt)
+
+
+def _workspace_tests(args: argparse.Namespace) -> tuple[bool, bool]:
+    """(twist, wrench): which tests the sweep runs; options of a test not run are errors
+    (an option silently ignored would read as taken into account)."""
+    do_wrench = bool(args.wrench)
+    do_twist = bool(args.twist) or not do_wrench
+    if do_twist and args.rts is None:
+        raise CommandError(
+            "--rts is required for the twist feasible workspace (for the wrench feasible "
+            "workspace alone give --wrench and --rws)"
+        )
+    if do_wrench and args.rws is None:
+        raise CommandError("--wrench needs --rws (the required wrench set)")
+    if not do_twist:
+        for opt, value in (("--rts", args.rts), ("--limits", args.limits),
+                           ("--method", args.method)):
+            if value is not None:
+                raise CommandError(
+                    f"{opt} belongs to the twist test: add --twist for the combined "
+                    f"(twist and wrench) workspace, or drop {opt}"
+                )
+    if not do_wrench:
+        for opt, value in (("--rws", args.rws), ("--tensions", args.tensions),
+                           ("--gravity", args.gravity or None),
+                           ("--wrench-method", args.wrench_method)):
+            if value is not None:
+                raise CommandError(f"{opt} belongs to the wrench test: add --wrench")
+    return do_twist, do_wrench
 
 
 def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     import numpy as np
 
-    from polycdpr import workspace
+    from polycdpr import twist, workspace, wrench
     from polycdpr.cli_parse import parse_grid
 
+    do_twist, do_wrench = _workspace_tests(args)
+    t_method = args.method or "cable-space"
+    w_method = args.wrench_method or "wrench-space"
+    if do_twist:
+        twist.BACKENDS.get(t_method)
+    if do_wrench:
+        wrench.BACKENDS.get(w_method)
     r = _robot(args.robot)
-    rts, acvs = _sets(r, args)
+    rts: Any = None
+    acvs: Any = None
+    rws: Any = None
+    tensions: Any = None
+    if do_twist:
+        rts, acvs = _sets(r, args)
+    if do_wrench:
+        rws, tensions = _wrench_sets(r, args)
     out_path = Path(args.out) if args.out else None
     if out_path is not None and out_path.suffix.lower() not in (".npz", ".csv"):
         raise CommandError(f"--out: {args.out!r} must end in .npz or .csv")
@@ -332,36 +641,73 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     orientation = _orientation(r, args.orientation)
     spec = np.array([[a[0], a[-1], a.size] for a in axes])
     poses = workspace.grid(spec, orientation=orientation)
-    update, bar = _progress(len(poses), args.quiet)
+    steps = len(poses) * (2 if do_twist and do_wrench else 1)
+    update, bar = _progress(steps, args.quiet)
     chunk = max(4096, len(poses) // 100) if update is not None else workspace.CHUNK_SIZE
+    common: dict[str, Any] = {"tol": args.tol, "chunk_size": chunk, "progress": update}
     try:
-        ws = workspace.twist_feasible_workspace(
-            r, poses, rts, acvs, method=args.method, tol=args.tol, chunk_size=chunk,
-            progress=update,
-        )
+        if do_twist and do_wrench:
+            ws = workspace.feasible_workspace(
+                r, poses, rts, rws, acvs, tensions, gravity=args.gravity,
+                twist_method=t_method, wrench_method=w_method, **common,
+            )
+        elif do_wrench:
+            ws = workspace.wrench_feasible_workspace(
+                r, poses, rws, tensions, gravity=args.gravity, method=w_method, **common,
+            )
+        else:
+            ws = workspace.twist_feasible_workspace(r, poses, rts, acvs, method=t_method,
+                                                    **common)
     finally:
         if bar is not None:
             bar.close()
     comps = ws.components()
+    methods = ([f"method {t_method}"] if do_twist else []) + (
+        [f"wrench method {w_method}"] if do_wrench else [])
     out.write(f"robot:  {r.name}, {len(ws)} poses on a "
-              f"{' x '.join(str(a.size) for a in axes)} grid, method {args.method}\n")
-    out.write(f"RTS:    {_describe_set(rts)}\nACVS:   {_describe_set(acvs)}\n")
+              f"{' x '.join(str(a.size) for a in axes)} grid, {', '.join(methods)}\n")
+    if do_twist:
+        out.write(f"RTS:    {_describe_set(rts)}\nACVS:   {_describe_set(acvs)}\n")
+    if do_wrench:
+        out.write(f"RWS:    {_describe_rws(rws, r)}\ntensions: {_describe_set(tensions)} N\n")
+        out.write("external: " + (f"weight of {r.mass:g} kg at every pose" if args.gravity
+                                  else "none") + "\n")
+    if do_twist and do_wrench:
+        for test in ("twist", "wrench"):
+            ok = ws.metrics[f"{test}_feasible"] > 0.5
+            out.write(f"{test} feasible: {ok.mean():.4f} ({int(ok.sum())} of {len(ws)})\n")
     out.write(f"feasible fraction: {ws.fraction:.4f} ({int(ws.feasible.sum())} of {len(ws)})\n")
     sizes = ", ".join(str(c.size) for c in comps[:10]) + (", ..." if len(comps) > 10 else "")
     out.write(f"connected components: {len(comps)}" + (f" (sizes {sizes})" if comps else "")
               + "\n")
-    out.write("max MRCV: " + ", ".join(f"cable {i + 1}: {v:.6g}"
-                                       for i, v in enumerate(ws.mrcv.max(axis=0))) + " m/s\n")
+    if do_wrench:
+        wm = ws.metrics["wrench_margin"] if do_twist else ws.margin
+        unit = {"wrench-space": f"capacity margin, {_margin_units(r)}",
+                "tension-space": "tension margin, N"}.get(w_method, f"{w_method} margin")
+        out.write(f"wrench margin: min {wm.min():.6g}, max {wm.max():.6g} ({unit})\n")
+    if do_twist:
+        out.write("max MRCV: " + ", ".join(f"cable {i + 1}: {v:.6g}"
+                                           for i, v in enumerate(ws.mrcv.max(axis=0)))
+                  + " m/s\n")
     if out_path is not None:
         _write_results(out_path, ws, axes)
         out.write(f"wrote {out_path}\n")
     if args.plot:
         from polycdpr import plot
 
-        fig = plot.plot_workspace_masks(
-            axes[0], axes[1], {f"{_describe_set(acvs)}": ws.reshape().T},
-            exit_points=r.exit_points, title=f"{r.name}: twist feasible workspace",
-        )
+        if do_twist and do_wrench:
+            masks = {"twist": ws.reshape(ws.metrics["twist_feasible"] > 0.5).T,
+                     "wrench": ws.reshape(ws.metrics["wrench_feasible"] > 0.5).T,
+                     "twist and wrench": ws.reshape().T}
+            title = "twist and wrench feasible workspace"
+        elif do_wrench:
+            masks = {f"{_describe_set(tensions)} N": ws.reshape().T}
+            title = "wrench feasible workspace"
+        else:
+            masks = {f"{_describe_set(acvs)}": ws.reshape().T}
+            title = "twist feasible workspace"
+        fig = plot.plot_workspace_masks(axes[0], axes[1], masks, exit_points=r.exit_points,
+                                        title=f"{r.name}: {title}")
         fig.savefig(args.plot, dpi=100)
         out.write(f"wrote {args.plot}\n")
     return 0
@@ -407,7 +753,7 @@ def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
 
 #: the subcommands, in the order of ``--help``; each registers its own parser
 SUBCOMMANDS: list[Callable[[Any], None]] = [
-    _add_paper, _add_robots, _add_show, _add_check, _add_workspace,
+    _add_paper, _add_robots, _add_show, _add_check, _add_wrench, _add_workspace,
 ]
 
 
@@ -417,7 +763,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = _Parser(
         prog="polycdpr",
-        description="Twist feasibility of cable-driven parallel robots.",
+        description="Twist and wrench feasibility of cable-driven parallel robots.",
         epilog="Run 'polycdpr COMMAND --help' for the options of a command.",
     )
     parser.add_argument("--version", action="version", version=f"polycdpr {__version__}")

@@ -15,6 +15,18 @@ Sets (``--rts``, ``--limits``)
         ``Aeq``, ``beq``): an H-polytope; or ``vertices``: a V-polytope; or
         ``center``, ``generators`` (generators as columns): a zonotope; or
         ``lo``, ``hi``: a box.  Any other key is an error.
+Required wrench sets (``--rws``)
+    the set syntax above in R^n (``[force, moment]`` coordinates, N and N·m),
+    plus, for a robot with both force and moment coordinates (1R2T, 3R3T),
+    ``F,M``: exactly two items, ``F`` for every force coordinate and ``M`` for
+    every moment coordinate (each ``a`` for ``-a:a`` or ``lo:hi``), so that
+    ``100,20`` is ``[-100, 100]`` N on forces and ``[-20, 20]`` N·m on moments.
+    Two items are never a per-coordinate box on such a robot (it has 3 or 6
+    wrench coordinates), so the two forms cannot be confused.
+Tension sets (``--tensions``)
+    ``lo:hi`` (every cable), ``lo:hi,lo:hi,...`` (one range per cable) or a set
+    file (in R^m, N).  A bare number is an error (``-a:a`` means nothing for a
+    cable, which can only pull), and so is a negative tension in a range.
 Poses (``--pose``)
     comma-separated numbers: ``x,y`` (2T), ``x,y,theta`` (1R2T, rad),
     ``x,y,z`` (3T), ``x,y,z,roll,pitch,yaw`` (3R3T, rad,
@@ -48,7 +60,9 @@ __all__ = [
     "parse_grid",
     "parse_number",
     "parse_pose",
+    "parse_rws",
     "parse_set",
+    "parse_tensions",
     "set_from_mapping",
 ]
 
@@ -217,6 +231,109 @@ def parse_set(text: str, dim: int, name: str = "set") -> Any:
             f"{name}: the set in {stripped!r} is {out.ambient_dim}-D, expected {dim}-D"
         )
     return out
+
+
+def _is_file(text: str) -> bool:
+    return text.strip().lower().endswith(SET_FILE_SUFFIXES)
+
+
+def _range(part: str, name: str) -> tuple[float, float]:
+    """``(lo, hi)`` of one ``lo:hi`` item, with ``lo <= hi``."""
+    pieces = part.split(":")
+    if len(pieces) != 2:
+        raise InvalidInputError(f"{name}: range {part!r} must be lo:hi")
+    lo, hi = parse_number(pieces[0], name), parse_number(pieces[1], name)
+    if lo > hi:
+        raise InvalidInputError(f"{name}: range {part!r} has lo > hi")
+    return lo, hi
+
+
+def parse_rws(text: str, n_force: int, n_moment: int, name: str = "--rws") -> Any:
+    """A required wrench set from the command line (see the module doc).
+
+    Parameters
+    ----------
+    text : str
+        The set syntax of :func:`parse_set` in ``R^(n_force + n_moment)``, or, when
+        the robot has both force and moment coordinates, ``F,M``: one item for all
+        force coordinates and one for all moment coordinates.
+    n_force, n_moment : int
+        Numbers of force and moment coordinates of the wrench (``[force, moment]``
+        order): 2, 0 (2T); 2, 1 (1R2T); 3, 0 (3T); 3, 3 (3R3T).
+
+    Returns
+    -------
+    Box or the file's set, in ``R^(n_force + n_moment)``.
+    """
+    if n_force < 1 or n_moment < 0:
+        raise InvalidInputError(f"{name}: bad wrench layout ({n_force} forces, {n_moment} moments)")
+    n = n_force + n_moment
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"{name} must not be empty")
+    if _is_file(text):
+        return parse_set(text, n, name)
+    parts = _split(text, name)
+    grouped = n_moment > 0 and len(parts) == 2
+    if not grouped and len(parts) not in (1, n):
+        forms = f"{n} (one per wrench coordinate) or a single number"
+        if n_moment > 0:
+            forms = (f"{n} (one per wrench coordinate), 2 (forces N, moments N·m) or a "
+                     "single number")
+        raise InvalidInputError(f"{name}: {text!r} has {len(parts)} item(s), expected {forms}")
+    if not grouped:
+        return parse_set(text, n, name)
+    from polycdpr.sets import Box
+
+    (flo, fhi), (mlo, mhi) = (parse_box_bounds(p, 1, name) for p in parts)
+    return Box(np.r_[np.repeat(flo, n_force), np.repeat(mlo, n_moment)],
+               np.r_[np.repeat(fhi, n_force), np.repeat(mhi, n_moment)])
+
+
+def parse_tensions(text: str, m: int, name: str = "--tensions") -> Any:
+    """A tension set from the command line: ``lo:hi``, one ``lo:hi`` per cable, or a file.
+
+    Parameters
+    ----------
+    text : str
+        ``lo:hi`` (the same range for every cable), ``m`` comma-separated
+        ``lo:hi`` ranges, or a set file (see the module doc).
+    m : int
+        The number of cables.
+
+    Returns
+    -------
+    Box (ranges, N) or the file's set, in R^m.
+    """
+    if m < 1:
+        raise InvalidInputError(f"{name}: the number of cables must be positive, got {m}")
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"{name} must not be empty")
+    if _is_file(text):
+        return parse_set(text, m, name)
+    parts = _split(text, name)
+    if len(parts) == 1:
+        parts = parts * m
+    elif len(parts) != m:
+        raise InvalidInputError(
+            f"{name}: {text!r} has {len(parts)} range(s), expected {m} (one per cable) or a "
+            "single lo:hi for every cable"
+        )
+    lo = np.empty(m)
+    hi = np.empty(m)
+    for k, part in enumerate(parts):
+        if ":" not in part:
+            raise InvalidInputError(
+                f"{name}: {part!r} is not a range: write lo:hi in N (e.g. 0:{part}); a cable "
+                "tension has no symmetric range"
+            )
+        lo[k], hi[k] = _range(part, name)
+        if lo[k] < 0:
+            raise InvalidInputError(
+                f"{name}: range {part!r} has a negative tension (cables can only pull)"
+            )
+    from polycdpr.sets import Box
+
+    return Box(lo, hi)
 
 
 def parse_pose(text: str, dp: int, orientation: str, name: str = "--pose") -> tuple[Float, Any]:

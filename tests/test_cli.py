@@ -11,23 +11,36 @@ import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
-from polycdpr import twist
+from polycdpr import twist, workspace, wrench
 from polycdpr.robot import list_robots, load_robot
-from polycdpr.sets import Box
+from polycdpr.sets import Box, VPolytope
 
 BAD_ROBOT = 'format = "polycdpr-robot-1"\nname = "x"\nexit_points = [[0.0, 0.0]]\nbogus = 1\n'
 HEXAGON = [[float(np.cos(t)), float(np.sin(t))]
            for t in np.linspace(0, 2 * np.pi, 6, endpoint=False)]
+# a point mass in a square frame, without tension limits or mass
+NO_TENSIONS = ('format = "polycdpr-robot-1"\nname = "bare"\nmotion_pattern = "2T"\n'
+               'exit_points = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\n'
+               '[units]\nlength = "m"\nvelocity = "m/s"\nforce = "N"\nmass = "kg"\n')
+# required wrenches (N) of a planar point mass: up to 20 N up, 10 N sideways
+QUAD = [[-10.0, 0.0], [10.0, 0.0], [10.0, 20.0], [-10.0, 20.0]]
+#: the wrench cases: cogiro at its centre, 2 m high, with its weight
+COG = ["wrench", "cogiro", "--pose", "0,0,2,0,0,0", "--gravity"]
+KNTU_WS = ["workspace", "kntu-planar", "--grid", "12x10", "--rws", "5,0.5", "--gravity"]
 
 
 def _cases(tmp: Path) -> dict[str, list[str]]:
     (tmp / "bad.toml").write_text(BAD_ROBOT)
     (tmp / "hex.json").write_text(json.dumps({"vertices": HEXAGON}))
     (tmp / "afile").write_text("not a folder")
+    (tmp / "bare.toml").write_text(NO_TENSIONS)
+    (tmp / "quad.json").write_text(json.dumps({"vertices": QUAD}))
     ws = ["workspace", "paper-planar", "--rts", "1", "--limits", "1.3"]
     chk = ["check", "paper-planar", "--rts", "1"]
     return {
@@ -48,6 +61,24 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "ws_csv": [*ws, "--grid", "0.5:3:6,0.2:1:5", "--out", str(tmp / "ws.csv"),
                    "--method", "twist-space"],
         "paper": ["paper", "--out", str(tmp / "figs"), "--grid", "6x4", "--dpi", "30"],
+        "wr_ok": [*COG, "--rws", "100,20", "--distribution", "lp"],
+        "wr_cross": [*COG, "--rws", "100,20", "--cross-check", "--distribution", "qp"],
+        "wr_no": ["wrench", "cogiro", "--pose", "0,0,2", "--orientation", "0,0,0.1",
+                  "--rws", "3000,20", "--gravity"],
+        "wr_tension_no": [*COG, "--rws", "3000,20", "--method", "tension-space"],
+        "wr_planar": ["wrench", "paper-planar", "--pose", "1.75,0.5", "--rws",
+                      str(tmp / "quad.json"), "--tensions", "0:100,0:50,0:80",
+                      "--distribution", "qp"],
+        "wr_planar_no": ["wrench", "paper-planar", "--pose", "1.75,0.5", "--rws", "80",
+                         "--distribution", "lp"],
+        "ws_wrench": [*KNTU_WS, "--wrench", "--out", str(tmp / "wr.csv"),
+                      "--plot", str(tmp / "wr.png")],
+        "ws_wrench_spatial": ["workspace", "cogiro", "--wrench", "--rws", "100,20", "--gravity",
+                              "--grid=-3:3:4,-2:2:3,1:3:3", "--out", str(tmp / "cg.npz")],
+        "ws_combined": [*KNTU_WS, "--wrench", "--twist", "--rts", "0.5,0.5,1.5",
+                        "--out", str(tmp / "both.npz"), "--plot", str(tmp / "both.png")],
+        "ws_combined_csv": [*KNTU_WS, "--twist", "--wrench", "--rts", "0.5,0.5,1.5",
+                            "--wrench-method", "tension-space", "--out", str(tmp / "both.csv")],
         # errors: exit status 2, one line on stderr
         "e_no_command": [],
         "e_unknown_command": ["frobnicate"],
@@ -74,9 +105,38 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "e_paper_out": ["paper", "--out", str(tmp / "afile")],
         "e_paper_grid": ["paper", "--out", str(tmp / "g"), "--grid", "1x5"],
         "e_paper_dpi": ["paper", "--out", str(tmp / "g"), "--dpi", "5"],
+        "e_wr_no_mass": ["wrench", "paper-planar", "--pose", "1,1", "--rws", "1", "--gravity"],
+        "e_wr_rws_dim": [*COG, "--rws", "1,2,3"],
+        "e_wr_rws_file_dim": ["wrench", "kntu-planar", "--pose", "0,0,0",
+                              "--rws", str(tmp / "hex.json")],
+        "e_wr_method": [*COG, "--rws", "1", "--method", "magic"],
+        "e_wr_method_and_cross": [*COG, "--rws", "1", "--method", "tension-space",
+                                  "--cross-check"],
+        "e_wr_tensions_number": [*COG, "--rws", "1", "--tensions", "500"],
+        "e_wr_tensions_negative": [*COG, "--rws", "1", "--tensions=-1:500"],
+        "e_wr_tensions_count": [*COG, "--rws", "1", "--tensions", "0:1,0:2"],
+        "e_wr_no_tension_limits": ["wrench", str(tmp / "bare.toml"), "--pose", "0.5,0.5",
+                                   "--rws", "1"],
+        "e_wr_distribution": [*COG, "--rws", "1", "--distribution", "l1"],
+        "e_wr_pose_and_orientation": [*COG, "--rws", "1", "--orientation", "0,0,0"],
+        "e_wr_orientation_planar": ["wrench", "paper-planar", "--pose", "1,1",
+                                    "--orientation", "0.1", "--rws", "1"],
+        "e_wr_no_rws": ["wrench", "cogiro", "--pose", "0,0,2,0,0,0"],
+        "e_ws_wrench_no_rws": ["workspace", "kntu-planar", "--wrench", "--grid", "4x4"],
+        "e_ws_rws_without_wrench": [*ws, "--grid", "4x4", "--rws", "1"],
+        "e_ws_gravity_without_wrench": [*ws, "--grid", "4x4", "--gravity"],
+        "e_ws_rts_without_twist": ["workspace", "kntu-planar", "--wrench", "--rws", "1",
+                                   "--rts", "1", "--grid", "4x4"],
+        "e_ws_no_rts": ["workspace", "paper-planar", "--grid", "4x4"],
+        "e_ws_gravity_no_mass": ["workspace", "paper-planar", "--wrench", "--rws", "1",
+                                 "--gravity", "--grid", "4x4"],
+        "e_ws_wrench_method": [*KNTU_WS, "--wrench", "--wrench-method", "magic"],
+        "e_ws_rws_dim": ["workspace", "kntu-planar", "--wrench", "--rws", "1,2,3,4",
+                         "--grid", "4x4"],
         # help on every subcommand
         "h_main": ["--help"],
-        **{f"h_{c}": [c, "--help"] for c in ("paper", "robots", "show", "check", "workspace")},
+        **{f"h_{c}": [c, "--help"]
+           for c in ("paper", "robots", "show", "check", "wrench", "workspace")},
     }
 
 
@@ -134,6 +194,27 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_paper_out", ["afile", "not a folder"]),
         ("e_paper_dpi", ["--dpi"]),
         ("e_paper_grid", ["--grid", "NXxNY"]),
+        ("e_wr_no_mass", ["--gravity", "paper-planar", "no mass"]),
+        ("e_wr_rws_dim", ["--rws", "'1,2,3'", "expected 6", "forces N, moments N·m"]),
+        ("e_wr_rws_file_dim", ["--rws", "hex.json", "2-D, expected 3-D"]),
+        ("e_wr_method", ["magic", "wrench-space", "tension-space"]),
+        ("e_wr_method_and_cross", ["--cross-check", "not allowed with", "--method"]),
+        ("e_wr_tensions_number", ["--tensions", "'500' is not a range", "0:500"]),
+        ("e_wr_tensions_negative", ["--tensions", "negative tension"]),
+        ("e_wr_tensions_count", ["--tensions", "expected 8"]),
+        ("e_wr_no_tension_limits", ["'bare'", "no tension limits", "--tensions"]),
+        ("e_wr_distribution", ["--distribution", "'l1'", "lp", "qp"]),
+        ("e_wr_pose_and_orientation", ["--pose", "expected 3 (x,y,z)"]),
+        ("e_wr_orientation_planar", ["paper-planar", "no orientation"]),
+        ("e_wr_no_rws", ["--rws"]),
+        ("e_ws_wrench_no_rws", ["--wrench needs --rws"]),
+        ("e_ws_rws_without_wrench", ["--rws", "add --wrench"]),
+        ("e_ws_gravity_without_wrench", ["--gravity", "add --wrench"]),
+        ("e_ws_rts_without_twist", ["--rts", "add --twist"]),
+        ("e_ws_no_rts", ["--rts is required", "--wrench"]),
+        ("e_ws_gravity_no_mass", ["--gravity", "no mass"]),
+        ("e_ws_wrench_method", ["magic", "wrench-space"]),
+        ("e_ws_rws_dim", ["--rws", "expected 3"]),
     ],
 )
 def test_error_messages_say_what_is_wrong(runs, name: str, words: list[str]) -> None:  # type: ignore[no-untyped-def]
@@ -148,7 +229,12 @@ def test_help_on_every_subcommand(runs) -> None:  # type: ignore[no-untyped-def]
         assert r[name].returncode == 0, name
         assert r[name].stdout.startswith("usage: polycdpr"), name
     assert "--rts" in r["h_check"].stdout and "--grid" in r["h_workspace"].stdout
-    for c in ("paper", "robots", "show", "check", "workspace"):
+    for opt in ("--rws", "--tensions", "--gravity", "--cross-check", "--distribution",
+                "N·m"):
+        assert opt in r["h_wrench"].stdout, opt
+    for opt in ("--wrench", "--twist", "--rws", "--wrench-method", "combined"):
+        assert opt in r["h_workspace"].stdout, opt
+    for c in ("paper", "robots", "show", "check", "wrench", "workspace"):
         assert c in r["h_main"].stdout
 
 
@@ -263,3 +349,252 @@ def test_main_in_process_and_progress(monkeypatch: pytest.MonkeyPatch, capsys) -
     update(5000, 10**6)
     assert bar.n == 5000
     bar.close()
+
+
+# --------------------------------------------------------------------------- wrench
+
+
+def _value(stdout: str, prefix: str) -> float:
+    (line,) = [ln for ln in stdout.splitlines() if ln.startswith(prefix)]
+    return float(line[len(prefix):].split()[0])
+
+
+def _numbers(text: str) -> np.ndarray:
+    return np.array([float(x) for x in text.strip().strip("()").split(",")])
+
+
+def _cogiro(orientation: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, Box]:
+    robot = load_robot("cogiro")
+    R = np.eye(3) if orientation is None else orientation
+    W = robot.wrench_matrix([0.0, 0.0, 2.0], R)
+    g = robot.gravity_wrench([0.0, 0.0, 2.0], R)
+    assert robot.tension_limits is not None
+    return W, g, Box(robot.tension_limits[:, 0], robot.tension_limits[:, 1])
+
+
+def _tau(dist: wrench.TensionDistribution) -> np.ndarray:
+    assert dist.tensions is not None, dist.reason
+    return dist.tensions
+
+
+def _tensions_printed(stdout: str) -> np.ndarray:
+    lines = stdout.splitlines()
+    (k,) = [i for i, ln in enumerate(lines) if ln.startswith("tension distribution")]
+    items = lines[k + 1].strip().removesuffix(" N").split(", ")
+    return np.array([float(it.split(": ")[1]) for it in items])
+
+
+def test_wrench_feasible_margins_and_lp_distribution(runs) -> None:  # type: ignore[no-untyped-def]
+    p = runs[1]["wr_ok"]
+    assert p.returncode == 0, p.stderr
+    W, g, T = _cogiro()
+    rws = Box([-100.0] * 3 + [-20.0] * 3, [100.0] * 3 + [20.0] * 3)
+    assert "RWS:      [-100, 100]^3 (forces, N) x [-20, 20]^3 (moments, N·m)" in p.stdout
+    assert "tensions: box [100, 5000]^8 N" in p.stdout
+    assert "external: weight of 91.058 kg, w_e = (0, 0, -893.279," in p.stdout
+    cap = wrench.capacity_margin(W, rws, T, external_wrench=g)
+    assert cap > 0
+    assert _value(p.stdout, "capacity margin: ") == pytest.approx(cap, rel=1e-5)
+    assert "(N along force directions, N·m along moment directions)" in p.stdout
+    assert _margins(p.stdout) == {"wrench-space": pytest.approx(cap, rel=1e-5)}
+    assert "violation" not in p.stdout
+    # one tension vector for the weight (the RWS is centred on 0): in bounds, balancing
+    # the weight, and of the minimum 1-norm the library finds (the LP optimum need not be
+    # unique, its value is)
+    tau = _tensions_printed(p.stdout)
+    assert np.all(tau >= 100 * (1 - 1e-5)) and np.all(tau <= 5000)
+    np.testing.assert_allclose(W @ tau + g, 0.0, atol=1e-5 * 5000 * 8)
+    best = wrench.tension_distribution(W, g, T, method="lp")
+    assert tau.sum() == pytest.approx(_tau(best).sum(), rel=1e-5)
+
+
+def test_wrench_cross_check_and_qp_distribution(runs) -> None:  # type: ignore[no-untyped-def]
+    p = runs[1]["wr_cross"]
+    assert p.returncode == 0, p.stderr
+    W, g, T = _cogiro()
+    rws = Box([-100.0] * 3 + [-20.0] * 3, [100.0] * 3 + [20.0] * 3)
+    want = {n: wrench.wrench_feasible(W, rws, T, method=n, external_wrench=g).margin
+            for n in wrench.BACKENDS.names()}
+    got = _margins(p.stdout)
+    assert set(got) == set(want)
+    for name in want:
+        assert got[name] == pytest.approx(want[name], rel=1e-5), name
+    assert "(N, tension margin)" in p.stdout and "(capacity margin)" in p.stdout
+    assert f"cross-check: {len(want)} backends agree" in p.stdout
+    qp = wrench.tension_distribution(W, g, T, method="qp")  # unique: a strictly convex QP
+    np.testing.assert_allclose(_tensions_printed(p.stdout), _tau(qp), rtol=1e-5)
+
+
+def _facet_excess(W: np.ndarray, T: Box, cables: list[int], q: np.ndarray) -> float:
+    """Independent oracle: how far q (a wrench the cables must produce) lies beyond the
+    AWS facet spanned by the wrenches of ``cables`` (the larger of its two sides)."""
+    Ws = W[:, np.array(cables) - 1]
+    nrm = np.linalg.svd(Ws.T)[2][-1]  # unit normal to the cable wrenches of the subset
+    c = W @ (T.lo + T.hi) / 2
+    half = np.abs(nrm @ W @ np.diag((T.hi - T.lo) / 2)).sum()
+    return max(s * nrm @ (q - c) - half for s in (1.0, -1.0))
+
+
+def test_wrench_not_feasible_names_facets_and_wrenches(runs) -> None:  # type: ignore[no-untyped-def]
+    from polycdpr.robot.rotations import rotation_from_rpy
+
+    p = runs[1]["wr_no"]
+    assert p.returncode == 1, p.stderr
+    assert "NOT wrench feasible" in p.stdout
+    R = rotation_from_rpy(0.0, 0.0, 0.1)
+    W, g, T = _cogiro(R)
+    rws = Box([-3000.0] * 3 + [-20.0] * 3, [3000.0] * 3 + [20.0] * 3)
+    res = wrench.wrench_feasible(W, rws, T, external_wrench=g)
+    assert _margins(p.stdout)["wrench-space"] == pytest.approx(res.margin, rel=1e-5)
+    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("  violation (wrench-space)")]
+    assert len(lines) == 10
+    assert f"... and {len(res.violations) - 10} more violations" in p.stdout
+    for line, v in zip(lines, res.violations, strict=False):
+        head, at = line.split(" at required wrench ")
+        cables = [int(c) for c in head.split("{")[1].split("}")[0].split(",")]
+        assert len(cables) == 5 and head.split("AWS facet ")[1][0] in "+-"
+        w = _numbers(at)
+        np.testing.assert_allclose(w, v.point, rtol=1e-5)
+        excess = float(head.split("exceeded by ")[1].split()[0])
+        assert excess == pytest.approx(v.excess, rel=1e-5)
+        # the printed facet and wrench, checked without the library's facet code
+        assert _facet_excess(W, T, cables, -(w + g)) == pytest.approx(excess, rel=1e-4)
+
+
+def test_wrench_tension_space_violations(runs) -> None:  # type: ignore[no-untyped-def]
+    p = runs[1]["wr_tension_no"]
+    assert p.returncode == 1, p.stderr
+    W, g, T = _cogiro()
+    rws = Box([-3000.0] * 3 + [-20.0] * 3, [3000.0] * 3 + [20.0] * 3)
+    res = wrench.wrench_feasible(W, rws, T, method="tension-space", external_wrench=g)
+    assert _margins(p.stdout) == {"tension-space": pytest.approx(res.margin, rel=1e-5)}
+    v = res.violations[0]
+    first = next(ln for ln in p.stdout.splitlines() if ln.startswith("  violation"))
+    assert f"cable {v.constraint + 1} {v.limit} tension limit exceeded by " in first
+    assert _value(first, f"  violation (tension-space): cable {v.constraint + 1} {v.limit} "
+                  "tension limit exceeded by ") == pytest.approx(v.excess, rel=1e-5)
+    # the capacity margin is printed whatever the backend, and agrees in sign
+    cap = _value(p.stdout, "capacity margin: ")
+    assert cap < 0 and cap == pytest.approx(wrench.capacity_margin(W, rws, T, g), rel=1e-5)
+
+
+def test_wrench_planar_file_rws_and_per_cable_tensions(runs) -> None:  # type: ignore[no-untyped-def]
+    r = runs[1]
+    p = r["wr_planar"]
+    assert p.returncode == 0, p.stderr
+    robot = load_robot("paper-planar")
+    W = robot.wrench_matrix([1.75, 0.5])
+    T = Box([0.0] * 3, [100.0, 50.0, 80.0])
+    rws = VPolytope(QUAD)
+    cap = wrench.capacity_margin(W, rws, T)
+    # independent oracle: the AWS as the hull of the images of the 8 tension box corners
+    corners = np.array(np.meshgrid(*[[0.0, h] for h in (100.0, 50.0, 80.0)])).reshape(3, -1).T
+    hull = ConvexHull(corners @ W.T)
+    q = -np.array(QUAD)  # the wrenches the cables must produce
+    by_hull = (-hull.equations[:, 2] - (hull.equations[:, :2] @ q.T).max(axis=1)).min()
+    assert cap == pytest.approx(by_hull, rel=1e-9) and cap > 0
+    assert "RWS:      VPolytope in R^2 (N)" in p.stdout
+    assert "tensions: box [0, 100] x [0, 50] x [0, 80] N" in p.stdout
+    assert "external: none" in p.stdout
+    assert _value(p.stdout, "capacity margin: ") == pytest.approx(cap, rel=1e-5)
+    assert " (N)\n" in p.stdout  # no moments: newtons
+    # the nominal wrench is the vertex mean (0, 10); its QP tensions balance it
+    assert "for w = (0, 10):" in p.stdout
+    tau = _tensions_printed(p.stdout)
+    np.testing.assert_allclose(W @ tau + [0.0, 10.0], 0.0, atol=1e-3)
+    np.testing.assert_allclose(tau, _tau(wrench.tension_distribution(W, [0.0, 10.0], T, "qp")),
+                               rtol=1e-5, atol=1e-6)
+    # 80 N in every direction is too much for 100 N cables at (1.75, 0.5)
+    no = r["wr_planar_no"]
+    assert no.returncode == 1 and "NOT wrench feasible" in no.stdout
+    cap_no = wrench.capacity_margin(W, Box([-80.0] * 2, [80.0] * 2),
+                                    Box([0.0] * 3, [100.0] * 3))
+    assert _value(no.stdout, "capacity margin: ") == pytest.approx(cap_no, rel=1e-5)
+    assert "AWS facet +n of cables {" in no.stdout or "AWS facet -n of cables {" in no.stdout
+
+
+def _kntu_wrench() -> tuple[Any, Any, Box, Box]:
+    robot = load_robot("kntu-planar")
+    assert robot.tension_limits is not None
+    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
+    axes = [bounds[k, 0] + (bounds[k, 1] - bounds[k, 0]) / c * (np.arange(c) + 0.5)
+            for k, c in enumerate((12, 10))]
+    poses = workspace.grid([(a[0], a[-1], a.size) for a in axes])
+    rws = Box([-5.0, -5.0, -0.5], [5.0, 5.0, 0.5])
+    T = Box(robot.tension_limits[:, 0], robot.tension_limits[:, 1])
+    return robot, poses, rws, T
+
+
+def test_workspace_wrench_csv_and_plot(runs) -> None:  # type: ignore[no-untyped-def]
+    tmp, r = runs
+    p = r["ws_wrench"]
+    assert p.returncode == 0, p.stderr
+    robot, poses, rws, T = _kntu_wrench()
+    want = workspace.wrench_feasible_workspace(robot, poses, rws, T, gravity=True)
+    assert 0.05 < want.fraction < 0.95  # a map with both kinds of pose
+    assert f"feasible fraction: {want.fraction:.4f}" in p.stdout
+    assert f"connected components: {len(want.components())}" in p.stdout
+    assert "wrench method wrench-space" in p.stdout and "max MRCV" not in p.stdout
+    lines = (tmp / "wr.csv").read_text().splitlines()
+    assert lines[0] == "x,y,feasible,margin,component"
+    rows = np.loadtxt(tmp / "wr.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(rows[:, :2], np.asarray(want.positions), rtol=1e-9)
+    np.testing.assert_array_equal(rows[:, 2] == 1, want.feasible)
+    np.testing.assert_allclose(rows[:, 3], want.margin, rtol=1e-8, atol=1e-9)
+    np.testing.assert_array_equal(rows[:, 4], want.labels())
+    assert f"wrench margin: min {want.margin.min():.6g}, max {want.margin.max():.6g}" in p.stdout
+    assert (tmp / "wr.png").stat().st_size > 5000
+
+
+def test_workspace_wrench_spatial_npz(runs) -> None:  # type: ignore[no-untyped-def]
+    tmp, r = runs
+    p = r["ws_wrench_spatial"]
+    assert p.returncode == 0, p.stderr
+    data = np.load(tmp / "cg.npz")
+    robot = load_robot("cogiro")
+    poses = workspace.grid([(-3, 3, 4), (-2, 2, 3), (1, 3, 3)])
+    rws = Box([-100.0] * 3 + [-20.0] * 3, [100.0] * 3 + [20.0] * 3)
+    want = workspace.wrench_feasible_workspace(robot, poses, rws, gravity=True)
+    assert tuple(data["shape"]) == (4, 3, 3)
+    np.testing.assert_allclose(data["positions"], np.asarray(want.positions))
+    np.testing.assert_array_equal(data["feasible"], want.feasible)
+    np.testing.assert_allclose(data["margin"], want.margin, rtol=1e-9)
+    assert "capacity margin" in str(data["margin_units"])
+    assert "mrcv" not in data.files
+    assert f"feasible fraction: {want.fraction:.4f}" in p.stdout
+
+
+def test_workspace_combined(runs) -> None:  # type: ignore[no-untyped-def]
+    tmp, r = runs
+    p = r["ws_combined"]
+    assert p.returncode == 0, p.stderr
+    robot, poses, rws, _ = _kntu_wrench()
+    rts = Box([-0.5, -0.5, -1.5], [0.5, 0.5, 1.5])
+    want = workspace.feasible_workspace(robot, poses, rts, rws, gravity=True)
+    tw = want.metrics["twist_feasible"] > 0.5
+    ww = want.metrics["wrench_feasible"] > 0.5
+    # the two tests disagree somewhere, so the intersection is a real test of the flags
+    assert (tw != ww).any()
+    np.testing.assert_array_equal(want.feasible, tw & ww)
+    assert f"twist feasible: {tw.mean():.4f} ({int(tw.sum())} of 120)" in p.stdout
+    assert f"wrench feasible: {ww.mean():.4f} ({int(ww.sum())} of 120)" in p.stdout
+    assert f"feasible fraction: {want.fraction:.4f}" in p.stdout
+    assert f"connected components: {len(want.components())}" in p.stdout
+    assert "method cable-space, wrench method wrench-space" in p.stdout
+    data = np.load(tmp / "both.npz")
+    np.testing.assert_array_equal(data["feasible"], want.feasible)
+    for key in ("twist_margin", "wrench_margin", "twist_feasible", "wrench_feasible", "mrcv"):
+        np.testing.assert_allclose(data[key], want.metrics[key], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(data["margin"], want.margin, rtol=1e-9, atol=1e-12)
+    assert "dimensionless" in str(data["margin_units"])
+    assert (tmp / "both.png").stat().st_size > 5000
+    # the same sweep with the LP wrench backend, written as text: the same verdicts
+    q = r["ws_combined_csv"]
+    assert q.returncode == 0, q.stderr
+    lines = (tmp / "both.csv").read_text().splitlines()
+    assert lines[0] == ("x,y,feasible,margin,component,twist_margin,wrench_margin,"
+                        "twist_feasible,wrench_feasible,mrcv_1,mrcv_2,mrcv_3,mrcv_4")
+    rows = np.loadtxt(tmp / "both.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(rows[:, 2] == 1, want.feasible)
+    np.testing.assert_array_equal(rows[:, 8] == 1, ww)
+    assert "wrench margin: min " in q.stdout and "(tension margin, N)" in q.stdout

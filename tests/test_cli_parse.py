@@ -16,7 +16,9 @@ from polycdpr.cli_parse import (
     parse_grid,
     parse_number,
     parse_pose,
+    parse_rws,
     parse_set,
+    parse_tensions,
 )
 from polycdpr.errors import InvalidInputError
 
@@ -135,6 +137,85 @@ def test_set_file_errors(tmp_path) -> None:  # type: ignore[no-untyped-def]
         load_set_file(tmp_path / "x.yaml")
     with pytest.raises(InvalidInputError, match="3-D, expected 2-D"):
         parse_set(str(tmp_path / "box3.json"), 2, "--limits")
+
+
+# --------------------------------------------------------------------------- wrench sets
+
+
+@pytest.mark.parametrize(
+    ("text", "nf", "nm", "lo", "hi"),
+    [
+        # grouped: one item for the forces, one for the moments
+        ("100,20", 3, 3, [-100] * 3 + [-20] * 3, [100] * 3 + [20] * 3),
+        ("100, -1:2", 2, 1, [-100, -100, -1], [100, 100, 2]),
+        ("-300:0,5", 2, 1, [-300, -300, -5], [0, 0, 5]),
+        # one number: every coordinate
+        ("7", 3, 3, [-7] * 6, [7] * 6),
+        # one item per coordinate
+        ("1,2,3", 2, 1, [-1, -2, -3], [1, 2, 3]),
+        # no moments: two items are two force coordinates, never groups
+        ("100,20", 2, 0, [-100, -20], [100, 20]),
+    ],
+)
+def test_rws_forms(text: str, nf: int, nm: int, lo: list[float], hi: list[float]) -> None:
+    s = parse_rws(text, nf, nm)
+    np.testing.assert_array_equal(s.lo, lo)
+    np.testing.assert_array_equal(s.hi, hi)
+
+
+@pytest.mark.parametrize(
+    ("text", "nf", "nm", "match"),
+    [
+        ("1,2,3", 3, 3, "3 item\\(s\\), expected 6 .*2 \\(forces N, moments N·m\\)"),
+        ("1,2,3,4", 3, 0, "expected 3 \\(one per wrench coordinate\\) or a single number$"),
+        ("1,2", 3, 0, "expected 3"),
+        ("-1:1", 3, 3, "expected 6"),
+        ("100,1:0", 3, 3, "lo > hi"),
+        ("100,-5", 2, 1, ">= 0"),
+        ("", 2, 1, "empty"),
+        ("a,b", 2, 1, "not a number"),
+    ],
+)
+def test_bad_rws(text: str, nf: int, nm: int, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match) as info:
+        parse_rws(text, nf, nm)
+    assert "--rws" in str(info.value)
+
+
+def test_rws_file_dimension(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    (tmp_path / "r.json").write_text(json.dumps({"lo": [-1, -1], "hi": [1, 1]}))
+    assert parse_rws(str(tmp_path / "r.json"), 2, 0).ambient_dim == 2
+    with pytest.raises(InvalidInputError, match="2-D, expected 3-D"):
+        parse_rws(str(tmp_path / "r.json"), 2, 1)
+
+
+def test_tension_forms(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    s = parse_tensions("10:500", 3)
+    np.testing.assert_array_equal(s.lo, [10] * 3)
+    np.testing.assert_array_equal(s.hi, [500] * 3)
+    s = parse_tensions("0:1, 2:3, 4:5", 3)
+    np.testing.assert_array_equal(s.lo, [0, 2, 4])
+    np.testing.assert_array_equal(s.hi, [1, 3, 5])
+    (tmp_path / "t.json").write_text(json.dumps({"vertices": [[0, 0], [1, 0], [0, 1]]}))
+    assert parse_tensions(str(tmp_path / "t.json"), 2).ambient_dim == 2
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("100", "'100' is not a range: write lo:hi in N \\(e.g. 0:100\\)"),
+        ("0:1,0:2", "2 range\\(s\\), expected 3"),
+        ("0:1,5,0:2", "'5' is not a range"),
+        ("-1:5", "negative tension"),
+        ("5:1", "lo > hi"),
+        ("0:1:2", "lo:hi"),
+        ("", "empty"),
+    ],
+)
+def test_bad_tensions(text: str, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match) as info:
+        parse_tensions(text, 3)
+    assert "--tensions" in str(info.value)
 
 
 # --------------------------------------------------------------------------- poses
