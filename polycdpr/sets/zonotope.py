@@ -49,6 +49,7 @@ __all__ = [
     "BatchedFacets",
     "Box",
     "Zonotope",
+    "facet_subsets",
     "reduce_generators",
     "zonotope_facets_batched",
     "zonotope_hrep",
@@ -192,6 +193,41 @@ def _laplace_plan(k: int, r: int) -> _LaplacePlan:
     return _LaplacePlan(_readonly(first.ravel()), tuple(levels), _readonly(final.ravel()))
 
 
+def _laplace_minors(flat: FloatArray, plan: _LaplacePlan, r: int) -> FloatArray:
+    """The Laplace recursion of :func:`_subset_normals` on ``flat`` (r * k, N) or (r * k,).
+
+    Returns the signed cofactors (F * r, N) (or (F * r,)), row ``S * r + i`` being
+    component i of the normal of subset S.  A batch has poses as the last
+    (contiguous) axis, so every gather copies whole runs of poses, and each level
+    is summed term by term in place (no (E, j, N) temporary); the terms of a pose
+    are added in the same order whatever the batch, so blocking does not change the
+    result.  One matrix sums each level by one small matmul (fewer numpy calls).
+    """
+    W = np.take(flat, plan.first, axis=0)
+    for entry, minor, sign in plan.levels:
+        j = sign.size
+        if flat.ndim == 1:
+            W = (np.take(flat, entry) * np.take(W, minor)).reshape(-1, j) @ sign
+            continue
+        entry_t, minor_t = entry.reshape(-1, j), minor.reshape(-1, j)
+        acc = flat[entry_t[:, 0]]
+        acc *= W[minor_t[:, 0]]
+        if sign[0] < 0:
+            np.negative(acc, out=acc)
+        for t in range(1, j):
+            term = flat[entry_t[:, t]]
+            term *= W[minor_t[:, t]]
+            if sign[t] > 0:
+                acc += term
+            else:
+                acc -= term
+        W = acc
+    signs = np.tile(np.where(np.arange(r) % 2 == 0, 1.0, -1.0), plan.final.size // r)
+    out = np.take(W, plan.final, axis=0)
+    out *= signs if W.ndim == 1 else signs[:, None]
+    return out
+
+
 def _subset_normals(Gu: FloatArray) -> FloatArray:
     """Generalised cross products of every (r-1)-subset of the columns of Gu.
 
@@ -203,23 +239,21 @@ def _subset_normals(Gu: FloatArray) -> FloatArray:
     Cofactor expansion, with the minors of all subsets built together by the
     Laplace recursion along the last column: the minors of a subset's prefix
     of length j - 1 are shared by all its extensions (the columns of the
-    compound matrices), so no determinant is computed twice.  For r <= 3 the
-    explicit cross product is used.
+    compound matrices), so no determinant is computed twice.  Many matrices
+    (poses) go through at once with poses as the last axis
+    (:func:`_laplace_minors`).  For r <= 3 the explicit cross product is used.
     """
     r, k = Gu.shape[-2:]
     if r <= 3:
         return _cross(np.swapaxes(Gu, -1, -2)[..., _combinations(k, r - 1), :])
     plan = _laplace_plan(k, r)
+    if Gu.ndim == 2:
+        return _laplace_minors(Gu.reshape(r * k), plan, r).reshape(-1, r)
     lead = Gu.shape[:-2]
-    flat = Gu.reshape(*lead, r * k)
-    # flat gathers (np.take) are much cheaper than broadcast multi-axis indexing
-    W = np.take(flat, plan.first, axis=-1)
-    for entry, minor, sign in plan.levels:
-        j = sign.size
-        products = np.take(flat, entry, axis=-1) * np.take(W, minor, axis=-1)
-        W = products.reshape(*lead, -1, j) @ sign
-    signs = np.tile(np.where(np.arange(r) % 2 == 0, 1.0, -1.0), plan.final.size // r)
-    return (np.take(W, plan.final, axis=-1) * signs).reshape(*lead, -1, r)
+    flat = np.moveaxis(Gu.reshape(math.prod(lead), r * k), 0, -1)
+    out = _laplace_minors(np.ascontiguousarray(flat), plan, r)  # (F * r, N)
+    # contiguous, so that later reductions round the same whatever the batch
+    return np.ascontiguousarray(out.T).reshape(*lead, -1, r)
 
 
 def _unit_columns(G: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -558,6 +592,26 @@ class BatchedFacets(NamedTuple):
     valid: NDArray[np.bool_]
 
 
+def facet_subsets(d: int, k: int) -> NDArray[np.intp]:
+    """The generator subsets indexing the rows of :func:`zonotope_facets_batched`.
+
+    Parameters
+    ----------
+    d, k : int
+        Dimension and number of generators.
+
+    Returns
+    -------
+    ndarray, shape (C(k, d-1), d-1), read-only
+        Row f: the (d-1)-subset of generators whose hyperplane gives facet pair f,
+        in ``itertools.combinations`` order (empty when k < d - 1; one empty subset
+        for d = 1).
+    """
+    if d < 1 or k < 0:
+        raise InvalidInputError(f"need d >= 1 and k >= 0, got d = {d}, k = {k}")
+    return _combinations(int(k), int(d) - 1)
+
+
 #: number of float64 intermediates per block of poses in the batched Laplace recursion
 _BLOCK_ELEMENTS = 1 << 21
 
@@ -581,6 +635,13 @@ def _batched_primal(Gu: FloatArray) -> FloatArray:
     return out
 
 
+@functools.lru_cache(maxsize=64)
+def _dual_signs(k: int, d: int) -> FloatArray:
+    """Per subset S: ``(-1)^(d(d+1)/2 + 1 + sum(S) + d - 1)`` (see :func:`_batched_dual`)."""
+    parity = (d * (d + 1) // 2 + d + _combinations(k, d - 1).sum(axis=1)) % 2
+    return _readonly(np.where(parity == 0, 1.0, -1.0))
+
+
 def _batched_dual(Gu: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """Raw normals (N, F, d), subset volumes (N, F) and a per-pose success mask,
     through the Gale dual (for 4 <= d <= k <= d + 2, where its cofactors are explicit).
@@ -599,12 +660,29 @@ def _batched_dual(Gu: FloatArray, t: float) -> tuple[FloatArray, FloatArray, NDA
     R1 = np.where(ok[:, None, None], R1, np.eye(d))  # singular poses redone by the primal
     others = _complements(k, d - 1)  # (F, q + 1)
     v = _cross(np.swapaxes(K[:, others, :], 2, 3))  # (N, F, q + 1)
+    # Orient v as the primal cofactors do (det([n | G_S]) > 0), so that normal f means
+    # the same side of the zonotope whichever route computed it: by Jacobi's
+    # complementary-minor theorem for Q, the two differ by the factor
+    # sign(det Q det R1) (-1)^(d(d+1)/2 + 1 + sum(S) + d - 1) (0-based S).
+    pose_sign = np.linalg.det(Q) * np.prod(np.diagonal(R1, axis1=1, axis2=2), axis=1)
+    v *= (np.where(pose_sign < 0.0, -1.0, 1.0)[:, None] * _dual_signs(k, d)[None, :])[..., None]
     F = others.shape[0]
     v_full = np.zeros((N, F, k))
     v_full[:, np.arange(F)[:, None], others] = v
     # batched matmuls (BLAS) rather than einsum, which does not use it here
     raw = (v_full @ Q1) @ np.swapaxes(np.linalg.inv(R1), 1, 2)
     return raw, np.linalg.norm(v, axis=-1), ok
+
+
+def _use_dual(d: int, k: int) -> bool:
+    """Whether the Gale dual beats the primal recursion for (N, d, k) generators.
+
+    Measured on blocks of 512 poses: the dual costs one QR and one inverse per
+    pose, which the primal recursion undercuts for d <= 5 and for k <= 7
+    (e.g. 5 x 7: 1.3 ms primal, 3.1 ms dual; 6 x 7: equal; 6 x 8: 6.4 ms primal,
+    4.5 ms dual; 8 x 10: 58 ms primal, 14 ms dual).
+    """
+    return d >= 6 and max(d, 8) <= k <= d + 2
 
 
 def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> BatchedFacets:
@@ -629,12 +707,13 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
     normal of each subset is the generalised cross product of its unit
     generators (cofactors by the shared Laplace recursion of
     :func:`zonotope_hrep`, batched over poses and subsets, in blocks of poses
-    to bound memory).  When ``4 <= d <= k <= d + 2`` (e.g. 6 DOF with 6 to 8
-    cables) the Gale dual is used instead: one QR per pose gives an
-    orthonormal basis K of ker(G), and the normal of a subset S is
-    ``R1^{-1} Q1ᵀ v`` with v the (explicit, at most 3-D) cross product of the
-    rows of K off S; poses where the QR is singular or the result is not
-    finite fall back to the primal formula.  A pose is full-rank
+    to bound memory).  When ``6 <= d``, ``8 <= k <= d + 2`` (e.g. 6 DOF with
+    8 cables; where it is faster, see :func:`_use_dual`) the Gale dual is
+    used instead: one QR per pose gives an orthonormal basis K of ker(G), and
+    the normal of a subset S is ``R1^{-1} Q1ᵀ v`` with v the (explicit, at most
+    3-D) cross product of the rows of K off S, oriented as the cofactors are
+    (``det([n | G_S]) > 0`` on both routes); poses where the QR is singular or
+    the result is not finite fall back to the primal formula.  A pose is full-rank
     when some subset is independent and no valid normal has a half-width below
     ``tol * sum_j ||g_j||`` (a flat direction).
     """
@@ -646,21 +725,22 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
         normals = np.ones((N, 1, 1))
         valid = np.ones((N, 1), dtype=bool)
     else:
-        if 4 <= d <= k <= d + 2:
+        if _use_dual(d, k):
             raw, volume, done = _batched_dual(Gu, t)
             done &= np.all(np.isfinite(raw), axis=(1, 2))
             redo = np.nonzero(~done)[0]
             if redo.size:
                 raw[redo] = _batched_primal(Gu[redo])
                 volume[redo] = np.linalg.norm(raw[redo], axis=-1)
+            length = np.sqrt(np.einsum("...i,...i->...", raw, raw))
         else:
             raw = _batched_primal(Gu)
-            volume = np.linalg.norm(raw, axis=-1)
-        valid = volume > t
-        length = np.linalg.norm(raw, axis=-1)
-        valid &= length > 0.0
-        scale = np.where(valid, length, 1.0)[..., None]
-        normals = np.where(valid[..., None], raw / scale, 0.0)
+            # the cofactor normal of unit generators has the subset's volume as its length
+            length = volume = np.sqrt(np.einsum("...i,...i->...", raw, raw))
+        valid = (volume > t) & (length > 0.0)
+        inv = np.divide(1.0, length, out=np.zeros_like(length), where=valid)
+        normals = raw
+        normals *= inv[..., None]
     half = np.abs(normals @ G).sum(axis=-1)
     flat = valid & (half <= t * norms.sum(axis=-1)[:, None])
     full_rank = valid.any(axis=-1) & ~flat.any(axis=-1)

@@ -17,6 +17,7 @@ from polycdpr.errors import InvalidInputError
 from polycdpr.sets.zonotope import (
     Box,
     Zonotope,
+    facet_subsets,
     reduce_generators,
     zonotope_facets_batched,
     zonotope_hrep,
@@ -593,3 +594,51 @@ def test_batched_blocks_of_poses_agree(monkeypatch: pytest.MonkeyPatch) -> None:
     np.testing.assert_array_equal(blocked.normals, whole.normals)
     np.testing.assert_array_equal(blocked.half_widths, whole.half_widths)
     assert blocked.full_rank.all() and blocked.valid.all()
+
+
+def _cofactor_orientation(G: np.ndarray, normals: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Brute force: ``det([n | G_S])`` for every pose and subset (oracle, numpy LAPACK)."""
+    N, d, k = G.shape
+    subsets = list(itertools.combinations(range(k), d - 1))
+    out = np.zeros((N, len(subsets)))
+    for f, S in enumerate(subsets):
+        M = np.concatenate([normals[:, f, :, None], G[:, :, list(S)]], axis=2)
+        out[:, f] = np.linalg.det(M)
+    return np.where(valid, out, 1.0)
+
+
+@pytest.mark.parametrize(("d", "k"), [(3, 5), (4, 4), (4, 6), (5, 7), (6, 7), (6, 8), (7, 9)])
+def test_batched_normals_are_oriented_like_cofactors(d: int, k: int) -> None:
+    """Every route (primal recursion, Gale dual) gives the normal with det([n | G_S]) > 0,
+    so facet f is the same side of the zonotope whichever route computed it."""
+    G = np.random.default_rng(10 * d + k).standard_normal((12, d, k))
+    out = zonotope_facets_batched(G)
+    assert out.valid.all()
+    assert np.all(_cofactor_orientation(G, out.normals, out.valid) > 0.0)
+
+
+@pytest.mark.parametrize(("d", "k"), [(4, 4), (4, 5), (5, 7), (6, 6), (6, 7), (6, 8), (8, 10)])
+def test_gale_dual_equals_primal_route(d: int, k: int) -> None:
+    """The dual route over its whole domain (d <= k <= d + 2), used by default or not."""
+    import polycdpr.sets.zonotope as zmod
+
+    Gu, _ = zmod._unit_columns(np.random.default_rng(d + 7 * k).standard_normal((30, d, k)))
+    raw, _, ok = zmod._batched_dual(Gu, 1e-9)
+    primal = zmod._batched_primal(Gu)
+    assert ok.all()
+    unit = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
+    np.testing.assert_allclose(unit, primal / np.linalg.norm(primal, axis=-1, keepdims=True),
+                               atol=1e-12)
+
+
+def test_facet_subsets_index_the_batched_rows() -> None:
+    assert facet_subsets(4, 6).tolist() == [list(S) for S in itertools.combinations(range(6), 3)]
+    assert facet_subsets(1, 3).shape == (1, 0)
+    assert facet_subsets(6, 3).shape == (0, 5)
+    G = np.random.default_rng(2).standard_normal((4, 6))
+    out = zonotope_facets_batched(G)
+    # row f is orthogonal to the generators of subset f
+    for f, S in enumerate(facet_subsets(4, 6)):
+        np.testing.assert_allclose(out.normals[f] @ G[:, S], 0.0, atol=1e-12)
+    with pytest.raises(InvalidInputError, match="d >= 1"):
+        facet_subsets(0, 3)
