@@ -54,10 +54,8 @@ Cable-Driven Parallel Robots", CableCon 2017 (the seed paper, eq. (3)).
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from itertools import combinations
 from typing import Any, Literal
 
 import numpy as np
@@ -68,6 +66,7 @@ from polycdpr.errors import BackendDisagreement, InvalidInputError, NumericalErr
 from polycdpr.sets import tolerance
 from polycdpr.sets._checks import as_batch_of_matrices, as_finite
 from polycdpr.sets.base import ConvexSet
+from polycdpr.sets.zonotope import facet_subsets, zonotope_facets_batched, zonotope_hrep
 
 __all__ = [
     "BACKENDS",
@@ -90,151 +89,6 @@ Method = Literal["wrench-space", "tension-space"]
 CHUNK = 512
 #: the largest zonotope RWS whose 2^k vertices are enumerated (tension space, violations)
 _MAX_SIGN_BITS = 16
-
-
-# --------------------------------------------------------------------------------------
-# Hyperplane shifting, batched over poses
-# --------------------------------------------------------------------------------------
-
-
-@functools.lru_cache(maxsize=32)
-def _minor_tables(
-    d: int, k: int
-) -> tuple[list[tuple[int, IntArray, IntArray, IntArray, IntArray]], IntArray]:
-    """Index tables of the Laplace recursion that builds the (d-1)-minors of a d x k matrix.
-
-    Level ``p`` holds the minors on every p-subset ``R`` of rows and every p-subset ``S``
-    of the first ``k - d + 1 + p`` columns (only those are prefixes of a final
-    (d-1)-subset).  A level-p minor is expanded along its last column ``S[-1]`` into
-    level-(p-1) minors.  Returns the levels and, for each row ``i``, the index of the
-    row subset "all rows but i" at the last level.
-    """
-    levels = []
-    for p in range(2, d):
-        rows_p = list(combinations(range(d), p))
-        rprev = {c: i for i, c in enumerate(combinations(range(d), p - 1))}
-        cols_p = list(combinations(range(k - d + 1 + p), p))
-        cprev = {c: i for i, c in enumerate(combinations(range(k - d + p), p - 1))}
-        row_t = np.array([[R[t] for t in range(p)] for R in rows_p], dtype=np.intp)
-        sub_r = np.array(
-            [[rprev[R[:t] + R[t + 1 :]] for t in range(p)] for R in rows_p], dtype=np.intp
-        )
-        last = np.array([S[-1] for S in cols_p], dtype=np.intp)
-        sub_s = np.array([cprev[S[:-1]] for S in cols_p], dtype=np.intp)
-        levels.append((p, row_t, sub_r, last, sub_s))
-    final = {c: i for i, c in enumerate(combinations(range(d), d - 1))}
-    comp = np.array([final[tuple(r for r in range(d) if r != i)] for i in range(d)], dtype=np.intp)
-    return levels, comp
-
-
-def _cofactor_normals(Gt: Array) -> Array:
-    """Normals of the hyperplanes spanned by every (d-1)-subset of columns.
-
-    ``Gt`` has shape (d, k, N) (poses last, so that every gather below copies
-    contiguous runs of poses).  Returns (d, F, N), ``F = C(k, d-1)``, subsets in
-    ``itertools.combinations`` order: the generalised cross product
-    ``n_S[i] = (-1)^i det(G[rows != i, S])``, orthogonal to the columns of S, zero
-    when they are dependent.
-    """
-    d, k, N = Gt.shape
-    if d == 1:
-        return np.ones((1, 1, N))
-    levels, comp = _minor_tables(d, k)
-    M = Gt[:, : k - d + 2, :]
-    for p, row_t, sub_r, last, sub_s in levels:
-        acc = np.zeros((row_t.shape[0], last.shape[0], N))
-        for t in range(p):
-            term = Gt[row_t[:, t][:, None], last[None, :], :]
-            term *= M[sub_r[:, t][:, None], sub_s[None, :], :]
-            if (t + p - 1) % 2:
-                acc -= term
-            else:
-                acc += term
-        M = acc
-    normals = M[comp]
-    normals[1::2] *= -1.0
-    return normals
-
-
-def _facets_block(G: Array, rt: float) -> tuple[Array, Array, Array, Array]:
-    """Unit facet normals of the zonotopes ``c + G_k u`` of one block of poses.
-
-    ``G`` (N, d, k).  Returns ``(U (N, F, d), h (N, F), valid (N, F), full_rank (N,))``:
-    ``U[k, f]`` the unit normal of cable subset f (zero where the subset's columns are
-    dependent to within ``rt``), ``h = sum_j |U·g_j|`` its half-width, and whether
-    ``G_k`` has rank d (otherwise the facets of the subset enumeration do not
-    describe the lower-dimensional zonotope and :func:`_reduced_hrep` is needed).
-    """
-    N = G.shape[0]
-    cn = np.linalg.norm(G, axis=1)  # (N, k)
-    # Scaling a generator by a positive factor does not turn any subset's normal, so the
-    # normals are computed from unit columns: the minors are then bounded by 1 and the
-    # thresholds below are relative (Hadamard's inequality).
-    inv = np.where(cn > tolerance.TINY, 1.0 / np.where(cn > tolerance.TINY, cn, 1.0), 0.0)
-    Gt = np.ascontiguousarray((G * inv[:, None, :]).transpose(1, 2, 0))
-    raw = _cofactor_normals(Gt)  # (d, F, N)
-    norm = np.sqrt(np.einsum("dfn,dfn->nf", raw, raw))  # (N, F)
-    # A subset whose unit generators span a parallelotope of volume <= rt is treated as
-    # dependent: dropping its facet moves the boundary by O(rt) relative to the
-    # generators, within the tolerance policy.  Any direction gives a valid outer
-    # half-space (support function), so a noisy normal would never be unsafe either.
-    valid = norm > rt
-    scale = np.where(valid, 1.0 / np.where(valid, norm, 1.0), 0.0)
-    U = raw.transpose(2, 1, 0) * scale[:, :, None]  # (N, F, d)
-    P = U @ G  # (N, F, k)
-    h = np.abs(P).sum(axis=2)
-    # d x d minors of the unit generators: det[S, j] = norm_S * (U_S · g_j) / |g_j|
-    minors = np.abs(P) * (norm[:, :, None] * inv[:, None, :])
-    full = minors.reshape(N, -1).max(axis=1, initial=0.0) > rt
-    return U, h, valid, full
-
-
-def _subsets(d: int, k: int) -> NDArray[np.intp]:
-    if d <= 1:
-        return np.zeros((1, 0), dtype=np.intp)
-    return np.array(list(combinations(range(k), d - 1)), dtype=np.intp).reshape(-1, d - 1)
-
-
-def _reduced_hrep(c: Array, G: Array, rt: float) -> tuple[Array, Array, Array, Array]:
-    """The H-representation of a lower-dimensional zonotope ``c + G u`` (one pose).
-
-    Returns unit rows ``(A, b, Aeq, beq)``: facets within the affine hull (hyperplane
-    shifting on the generators expressed in an orthonormal basis of range(G)) and the
-    equalities of the affine hull (the orthogonal complement of range(G)).
-
-    Algorithm
-    ---------
-    SVD of the unit-column generators for the rank r and the bases (CORA's
-    treatment of degenerate zonotopes), then the facet formula in R^r.
-    """
-    d = G.shape[0]
-    cn = np.linalg.norm(G, axis=0)
-    Gn = G[:, cn > tolerance.TINY] / cn[cn > tolerance.TINY]
-    if Gn.shape[1] == 0:
-        return np.zeros((0, d)), np.zeros(0), np.eye(d), c.copy()
-    Us, s, _ = np.linalg.svd(Gn)
-    r = min(int((s > rt * max(s[0], tolerance.TINY)).sum()), d - 1)
-    while True:
-        Ur, Up = Us[:, :r], Us[:, r:]
-        if r == 0:
-            A = np.zeros((0, d))
-            b = np.zeros(0)
-            break
-        Gr = Ur.T @ G
-        U, h, valid, full = _facets_block(Gr[None], rt)
-        if not full[0] and r > 1:
-            r -= 1  # the minors see a smaller rank than the singular values: trust them
-            continue
-        Un = U[0][valid[0]]  # (F', r)
-        hv = h[0][valid[0]]
-        rows = Un @ Ur.T
-        off = rows @ c
-        A = np.empty((2 * rows.shape[0], d))
-        A[0::2], A[1::2] = rows, -rows
-        b = np.empty(2 * rows.shape[0])
-        b[0::2], b[1::2] = off + hv, -off + hv
-        break
-    return A, b, Up.T.copy(), Up.T @ c
 
 
 @dataclass(frozen=True)
@@ -269,19 +123,13 @@ class AWSFacets:
     subsets: NDArray[np.intp]
 
 
-def _zonotope_facets(c: Array, G: Array, rt: float) -> AWSFacets:
+def _zonotope_facets(c: Array, G: Array, tol: float | None) -> AWSFacets:
     """:class:`AWSFacets` of the zonotopes ``c_k + G_k u`` (c (N, d), G (N, d, k))."""
-    N, d, k = G.shape
-    F = _subsets(d, k).shape[0] if k >= d - 1 else 0
-    U = np.zeros((N, F, d))
-    h = np.zeros((N, F))
-    valid = np.zeros((N, F), dtype=bool)
-    full = np.zeros(N, dtype=bool)
-    if F:
-        for s in range(0, N, CHUNK):
-            blk = slice(s, min(s + CHUNK, N))
-            U[blk], h[blk], valid[blk], full[blk] = _facets_block(G[blk], rt)
-    return AWSFacets(U, h, c, valid, full, _subsets(d, k) if F else np.zeros((0, d - 1), np.intp))
+    fac = zonotope_facets_batched(G, tol)
+    return AWSFacets(
+        fac.normals, fac.half_widths, c, fac.valid, fac.full_rank,
+        facet_subsets(G.shape[1], G.shape[2]),
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -502,7 +350,7 @@ def _wrench_space_batch(
     c, G = _aws_zonotope(W3, ten)
     N, n, _ = W3.shape
     k = G.shape[2]
-    F = _subsets(n, k).shape[0] if k >= n - 1 else 0
+    F = facet_subsets(n, k).shape[0]
     slack = np.empty((N, 2 * F))
     full = np.zeros(N, dtype=bool)
     scale = np.empty(N)
@@ -540,7 +388,7 @@ def _wrench_space_batch(
     margin = slack.min(axis=1, initial=np.inf)
     reduced = []
     for p in np.flatnonzero(~full):
-        A, b, Aeq, beq = _reduced_hrep(c[p], G[p], rt)
+        A, b, Aeq, beq = zonotope_hrep(c[p], G[p], rt)
         slack_p = b - _q_support(A[None], req, we[p : p + 1])[0]
         dev = _q_deviation(Aeq[None], beq[None], req, we[p : p + 1])[0]
         margin[p] = min(slack_p.min(initial=np.inf), (-dev).min(initial=np.inf))
@@ -592,14 +440,15 @@ def _wrench_space(
     ---------
     Hyperplane shifting (Gouttefarde and Krut 2010; Bouchard et al. 2010): for a
     zonotope AWS ``c + Σ g_j u_j`` every (n-1)-subset S of independent generators
-    spans a hyperplane with unit normal ``n_S`` (a generalised cross product, here
-    all (n-1)-minors by one Laplace recursion vectorised over poses), and
+    spans a hyperplane with unit normal ``n_S`` (a generalised cross product, for all
+    subsets and poses at once by :func:`~polycdpr.sets.zonotope.zonotope_facets_batched`), and
     ``±n_S·w <= ±n_S·c + Σ_j |n_S·g_j|`` are facets; these are all the facets.
     Containment is then the support-function test ``h_Q(±n_S) <= b`` (closed form for a
     box or zonotope RWS, maximum over vertices otherwise), so the margin is the
     capacity margin of Guay et al. 2014 / Ruiz et al. 2015.  A rank-deficient W gives a
-    lower-dimensional AWS: its facets are taken within range(W G) and its affine hull
-    adds equalities (never a slab).  A tension polytope that is not a zonotope goes
+    lower-dimensional AWS: its H-representation is
+    :func:`~polycdpr.sets.zonotope.zonotope_hrep` (facets within range(W G), equalities
+    for its affine hull; never a slab).  A tension polytope that is not a zonotope goes
     through ``tensions.linear_map(W)`` and :func:`polycdpr.sets.contains`, pose by pose.
     """
     W3, single, req, ten, we = _prepare(W, rws, tensions, external_wrench)
@@ -869,12 +718,14 @@ def wrench_feasible(
         N / N·m) or the tension margin (tension-space, N).  ``violations``: broken
         (constraint, RWS vertex) pairs, worst first; the constraint is the AWS facet
         ``2f`` (normal ``+n_f``) or ``2f+1`` (``-n_f``) of cable subset ``f`` of
-        :func:`aws_facets` (within range(W) when W is rank-deficient, with
-        ``limit="equality"`` for its affine hull), or the cable / tension row for the
-        tension space.  A batch gives an (N, C) mask: wrench space, C = 2F + 1 (the
-        last column: the lower-dimensional AWS of a rank-deficient pose misses the
-        RWS); tension space, C = cables (box) or tension rows, plus one column for a
-        wrench outside range(W).
+        :func:`aws_facets`; when W is rank-deficient, the row of
+        ``available_wrench_set(W, tensions).to_h()`` (at the default ``tol``):
+        ``limit="facet"`` for a row of ``A``, ``limit="equality"`` for a row of
+        ``Aeq`` (the affine hull); or the cable / tension row for the tension space.
+        A batch gives an (N, C) mask: wrench space, C = 2F + 1 (the last column: the
+        lower-dimensional AWS of a rank-deficient pose misses the RWS); tension
+        space, C = cables (box) or tension rows, plus one column for a wrench outside
+        range(W).
 
     Algorithm
     ---------
@@ -1026,10 +877,10 @@ def aws_facets(W: ArrayLike, tensions: ConvexSet, tol: float | None = None) -> A
     Algorithm
     ---------
     Hyperplane shifting (Gouttefarde and Krut 2010; Bouchard et al. 2010): the
-    normal of every (n-1)-subset of generators is the generalised cross product of
-    its columns, computed for all subsets and all poses at once as the (n-1)-minors of
-    ``W G_T`` by a Laplace recursion whose levels are array operations over
-    (row subsets, column subsets, poses); the half-width is ``Σ_j |n·g_j|``.
+    AWS is the zonotope ``W c_T + W G_T u``, and its facets are those of
+    :func:`polycdpr.sets.zonotope.zonotope_facets_batched` (the normal of every
+    (n-1)-subset of generators is the generalised cross product of its columns,
+    for all subsets and all poses at once; the half-width is ``Σ_j |n·g_j|``).
     """
     W3, _ = _wrench_matrix(W)
     ten = _tensions(tensions, W3.shape[2])

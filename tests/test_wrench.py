@@ -204,6 +204,29 @@ def test_rank_deficient_is_not_a_slab(method: str) -> None:
     assert not b.feasible.any() and b.violations is not None and b.violations[:, -1].all()
 
 
+def test_rank_deficient_violations_index_the_aws_hrep() -> None:
+    """At a rank-deficient pose the violated constraints are rows of the AWS's own
+    H-representation (``available_wrench_set(W, tensions).to_h()``): A rows for
+    ``limit="facet"``, Aeq rows for ``limit="equality"``, each with its own excess."""
+    W = _flat_w()
+    tens = Box(np.zeros(4), np.full(4, 10.0))
+    H = wrench.available_wrench_set(W, tens).to_h()
+    we = np.array([0.5, -0.25, 0.0])
+    rws = VPolytope(np.array([[-30.0, 1.0, 0.0], [2.0, 2.0, 3.0], [0.0, 0.0, 0.0]]))
+    res = wrench.wrench_feasible(W, rws, tens, external_wrench=we)
+    assert not res
+    kinds = {v.limit for v in res.violations}
+    assert kinds == {"facet", "equality"}
+    for v in res.violations:
+        x = -(v.point + we)  # the wrench the cables must produce
+        if v.limit == "facet":
+            assert v.excess == pytest.approx(H.A[v.constraint] @ x - H.b[v.constraint], rel=1e-9)
+        else:
+            got = abs(H.Aeq[v.constraint] @ x - H.beq[v.constraint])
+            assert v.excess == pytest.approx(got, rel=1e-9)
+    assert res.violations[0].excess == pytest.approx(-res.margin, rel=1e-9)
+
+
 def test_rank_deficient_facets_by_hand() -> None:
     """Within the plane of the flat AWS the facets are |f·u1| <= T, |f·u2| <= T."""
     W = _flat_w()
