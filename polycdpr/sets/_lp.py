@@ -510,6 +510,7 @@ def hull_distance(
     ---------
     ``min t  s.t.  -t <= V^T l + R^T m + L^T n - x <= t, sum l = 1, l, m >= 0``:
     one Clarabel problem; only the right-hand side changes between points.
+    A single point (no rays, no lines) in closed form, ``max |x - v|``.
     """
     X = np.asarray(X, dtype=float)
     V = np.asarray(V, dtype=float)
@@ -519,7 +520,12 @@ def hull_distance(
         raise InvalidInputError("distance to an empty set is undefined")
     # centred on V and of unit size for Clarabel's absolute stopping tests; scaled back
     c = V.mean(axis=0)
-    size = float(np.abs(V - c).max()) or float(np.abs(X - c).max(initial=0.0)) or 1.0
+    extent = float(np.abs(V - c).max())
+    if extent == 0.0 and R.shape[0] == 0 and L.shape[0] == 0:
+        # a single point: the distance in closed form (the LP would have no size to be
+        # accurate relative to)
+        return np.abs(X - c).max(axis=1, initial=0.0)
+    size = extent or float(np.abs(X - c).max(initial=0.0)) or 1.0
     V, X = (V - c) / size, (X - c) / size
     R, L = _normalise(R, np.zeros(R.shape[0]))[0], _normalise(L, np.zeros(L.shape[0]))[0]
     nv, nr, nl = V.shape[0], R.shape[0], L.shape[0]

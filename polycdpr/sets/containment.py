@@ -380,13 +380,14 @@ def _h_witness(inner: HPolytope, a: Array, b: float, scale: float, x0: Array) ->
     ---------
     The LP ``max a·x`` over ``inner ∩ {a·x <= b + max(scale, 1)}``: the extra
     row keeps it bounded when the inner set is unbounded along ``a``, and its
-    maximiser lies beyond the outer row by ``min(h(a), b + scale) - b`` (``scale``
-    the size of the comparison, measured from the point ``x0`` of ``inner``,
-    around which the LP is solved).
+    maximiser lies beyond the outer row by ``min(h(a), b + max(scale, 1)) - b``
+    (``scale`` the size of the comparison, measured from the point ``x0`` of
+    ``inner``, around which the LP is solved; 1 only when nothing has a size,
+    e.g. a line through the apex of a cone).
     """
     from polycdpr.sets import _lp
 
-    cap = b + scale
+    cap = b + max(scale, 1.0)
     _, X = _lp.support_values(
         a[None, :], np.vstack((inner.A, a)), np.append(inner.b, cap), inner.Aeq, inner.beq,
         origin=x0,

@@ -140,7 +140,8 @@ class VPolytope(ConvexSet):
         else:
             dist = _lp.hull_distance(P, self._V, self._R, self._L)
             c = self._V.mean(axis=0)
-            size = float(np.abs(self._V - c).max())
+            # the size hull_distance solves at: the extent of V, or (a single apex) of X
+            size = float(np.abs(self._V - c).max()) or float(np.abs(P - c).max())
             t = tolerance.lp_rtol(tol)
             thr = t * np.maximum(
                 np.maximum(np.abs(P - c).max(axis=1), size), tolerance.TINY

@@ -489,3 +489,67 @@ def test_distinct_far_points_are_not_contained(outer_kind: str) -> None:
     assert res.margin == pytest.approx(-1e-6, rel=1e-3)
     assert np.array_equal(witness(res), q)
     assert contains(outer, VPolytope(p[None]))
+
+
+# ---- unbounded, flat, far and point sets: verdict, margin sign and witness -----------------
+
+# (set, exact membership oracle with a small tolerance) for sets whose membership is
+# a closed form
+_T = 1e-7
+
+
+def _special_sets() -> dict[str, tuple[ConvexSet, object]]:
+    cone = VPolytope([[0.0, 0.0]], rays=[[1.0, 0.0], [0.0, 1.0]])
+    wedge = VPolytope([[0.0, 0.0]], rays=[[1.0, 0.0], [1.0, 1.0]])
+    line = VPolytope([[0.0, 0.0]], lines=[[1.0, 1.0]])
+    far = VPolytope([[1e6, 1e6]], rays=[[1.0, 0.0]])
+    flat = VPolytope([[0.0, 0.0], [1.0, 1.0]])
+    pt = VPolytope([[0.5, 0.5]])
+    sq = Box([-1.0, -1.0], [1.0, 1.0])
+    out: dict[str, tuple[ConvexSet, object]] = {
+        "cone": (cone, lambda x: x.min() >= -_T),
+        "wedge": (wedge, lambda x: x[1] >= -_T and x[0] - x[1] >= -_T),
+        "line": (line, lambda x: abs(x[0] - x[1]) <= _T * (1 + abs(x).max())),
+        "far": (far, lambda x: abs(x[1] - 1e6) <= _T * 1e6 * 1e-6 and x[0] >= 1e6 - 1e-3),
+        "flat": (flat, lambda x: abs(x[0] - x[1]) <= _T and -_T <= x[0] <= 1 + _T),
+        "pt": (pt, lambda x: np.abs(x - 0.5).max() <= _T),
+        "half": (HPolytope([[0.0, -1.0]], [0.0]), lambda x: x[1] >= -_T),
+        "square": (sq, lambda x: np.abs(x).max() <= 1 + _T),
+    }
+    for name in ("cone", "wedge", "line", "far", "flat", "pt"):
+        S, f = out[name]
+        out[name + "H"] = (S.to_h(), f)
+    return out
+
+
+SPECIAL = _special_sets()
+
+
+@pytest.mark.parametrize("outer_name", sorted(SPECIAL))
+@pytest.mark.parametrize("inner_name", sorted(SPECIAL))
+def test_special_pairs_witness_and_margin(outer_name: str, inner_name: str) -> None:
+    """For every pair of unbounded/flat/far/point sets: a witness lies in the inner set
+    and outside the outer set (closed-form oracles), the margin is negative exactly when
+    not contained, and the verdict agrees with the witness-free oracle ``V(inner)``
+    checked against the outer oracle.  A line through the apex of a cone used to get a
+    witness 1e-300 beyond the apex (the cap of the witness LP had no size)."""
+    outer, in_outer = SPECIAL[outer_name]
+    inner, in_inner = SPECIAL[inner_name]
+    res = contains(outer, inner)
+    V = inner.to_v()
+    # oracle verdict: every point of inner's V-rep in outer and every direction kept
+    pts = [*V.vertices]
+    for r in np.concatenate([V.rays, V.lines, -V.lines]):
+        pts += [p + 1e3 * r for p in V.vertices]
+    want = all(in_outer(p) for p in pts)  # type: ignore[operator]
+    assert res.contained is want
+    if res.contained:
+        assert res.margin >= -1e-6 * max(1.0, abs(res.margin))
+        assert res.witness is None
+    else:
+        assert res.margin < 0
+        w = witness(res)
+        assert in_inner(w)  # type: ignore[operator]
+        assert not in_outer(w)  # type: ignore[operator]
+        assert inner.contains_points(w)
+        assert not outer.contains_points(w)
