@@ -135,3 +135,73 @@ def test_readme_python_runs_and_prints_what_it_says(capsys: pytest.CaptureFixtur
     # "print(bool(res), res.margin)  # True, +0.064 m/s of slack"
     assert first[0] == "True" and float(first[1]) == pytest.approx(0.064, abs=5e-4)
     assert ns["J"].shape == (3, 2)
+
+
+def test_wrench_page_python_runs() -> None:
+    (code,) = _blocks("wrench.md", "python")
+    ns: dict[str, Any] = {}
+    exec(compile(code, "wrench.md", "exec"), ns)
+    # the values quoted in the comments of the page
+    assert ns["holds_itself"].tolist() == [True]
+    assert bool(ns["res"]) and ns["res"].margin == pytest.approx(224.42, abs=0.01)
+    assert ns["cap"] == ns["res"].margin
+    assert ns["both"]["tension-space"].margin == pytest.approx(159.56, abs=0.01)
+    assert ns["facets"].subsets.shape == (56, 5) and ns["facets"].valid.sum() == 56
+    tau = ns["dist"].tensions
+    assert tau.min() == pytest.approx(268, abs=0.5) and tau.max() == pytest.approx(452, abs=0.5)
+    np.testing.assert_allclose(ns["W"] @ tau + ns["w_e"], 0.0, atol=1e-6)
+    no = ns["no"]
+    assert no.margin == pytest.approx(-3389.23, abs=0.01) and len(no.violations) == 36
+    assert ns["worst"].constraint == 6 and ns["cables"].tolist() == [1, 2, 3, 4, 8]
+    assert ns["wfw"].fraction == pytest.approx(0.179, abs=5e-4)
+    assert len(ns["wfw"].components()) == 1
+    both = ns["both_ws"]
+    assert both.fraction == pytest.approx(0.174, abs=5e-4)
+    assert both.metrics["twist_feasible"].mean() == pytest.approx(0.356, abs=5e-4)
+    assert both.metrics["wrench_feasible"].mean() == pytest.approx(0.179, abs=5e-4)
+
+
+def _shell_examples(page: str) -> list[tuple[list[str], list[str]]]:
+    """``$ polycdpr ...`` commands of a page's plain code blocks and the lines shown."""
+    out = []
+    block: list[str] | None = None  # the lines of the open fenced block
+    for line in (DOCS / page).read_text(encoding="utf-8").splitlines():
+        if not line.startswith("```"):
+            if block is not None:
+                block.append(line)
+        elif block is None:
+            block = [line[3:]]  # its first line is the fence's language ("" for none)
+        else:
+            lang, *body = block
+            if lang == "" and body and body[0].startswith("$ polycdpr "):
+                out.append((shlex.split(body[0])[2:], body[1:]))
+            block = None
+    return out
+
+
+@pytest.mark.parametrize(
+    ("page", "commands", "count"),
+    # the tutorial's other examples need its robot file: only its wrench example here
+    [("wrench.md", ("wrench", "workspace"), 6), ("tutorial.md", ("wrench",), 1)],
+)
+def test_wrench_command_lines_print_what_they_say(
+    page: str, commands: tuple[str, ...], count: int, tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+) -> None:
+    from polycdpr import cli
+
+    monkeypatch.chdir(tmp_path)
+    examples = [(a, s) for a, s in _shell_examples(page) if a[0] in commands]
+    assert len(examples) == count
+    for argv, shown in examples:
+        status = cli.main(argv)
+        got = capsys.readouterr().out.splitlines()
+        want_status = 1 if any("NOT wrench feasible" in ln for ln in shown) else 0
+        assert status == want_status, argv
+        if all(ln.strip() != "..." for ln in shown):
+            assert got == shown, argv
+            continue
+        # an abridged output: the lines shown appear in this order
+        rest = iter(got)
+        for line in (ln for ln in shown if ln.strip() != "..."):
+            assert any(line == g for g in rest), (argv, line)
