@@ -39,8 +39,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from polycdpr._feasibility import BackendRegistry, BatchFeasibility, Feasibility, Violation
-from polycdpr.errors import BackendDisagreement, InvalidInputError, UnboundedError
+from polycdpr._feasibility import (
+    BackendRegistry,
+    BatchFeasibility,
+    Feasibility,
+    Violation,
+    batch_of,
+    check_set,
+    is_set,
+    set_array,
+)
+from polycdpr.errors import InvalidInputError, UnboundedError
 from polycdpr.sets import tolerance
 from polycdpr.sets._checks import as_batch_of_matrices
 from polycdpr.sets.base import ConvexSet
@@ -150,43 +159,15 @@ class _Limits:
         return replace(self, box=None)
 
 
-def _attr(S: object, name: str) -> Array:
-    return np.asarray(getattr(S, name), dtype=np.float64)
-
-
-def _is(obj: object, name: str) -> bool:
-    """``isinstance(obj, polycdpr.sets.<Box | Zonotope>)``, importing the class lazily so
-    that ``import polycdpr.twist`` does not load cdd and Clarabel."""
-    from polycdpr.sets import zonotope
-
-    cls: type = zonotope.Box if name == "Box" else zonotope.Zonotope
-    return isinstance(obj, cls)
-
-
-def _check_set(name: str, S: Any, dim: int, what: str) -> ConvexSet:
-    if not isinstance(S, ConvexSet):
-        raise InvalidInputError(
-            f"{name} must be a polycdpr set (HPolytope, VPolytope, Zonotope or Box), "
-            f"got {type(S).__name__}"
-        )
-    if S.ambient_dim != dim:
-        raise InvalidInputError(
-            f"{name} lives in R^{S.ambient_dim} but {what} has dimension {dim}"
-        )
-    if S.is_empty():
-        raise InvalidInputError(f"{name} is empty: no {name.upper()} to test")
-    return S
-
-
 def _required(rts: Any, n: int) -> _Required:
-    S = _check_set("rts", rts, n, "the twist (columns of J)")
-    if _is(S, "Box"):
-        lo = _attr(S, "lo")
-        hi = _attr(S, "hi")
+    S = check_set("rts", rts, n, "the twist (columns of J)", "no RTS to test")
+    if is_set(S, "Box"):
+        lo = set_array(S, "lo")
+        hi = set_array(S, "hi")
         return _Required("box", n, c=(lo + hi) / 2.0, h=(hi - lo) / 2.0, source=S)
-    if _is(S, "Zonotope"):
-        c = _attr(S, "center")
-        G = _attr(S, "generators").reshape(n, -1)
+    if is_set(S, "Zonotope"):
+        c = set_array(S, "center")
+        G = set_array(S, "generators").reshape(n, -1)
         return _Required("zonotope", n, c=c, G=G, source=S)
     if not S.is_bounded():
         raise InvalidInputError("rts must be bounded (a polytope of required twists)")
@@ -201,10 +182,10 @@ def _required(rts: Any, n: int) -> _Required:
 
 
 def _limits(acvs: Any, m: int) -> _Limits:
-    S = _check_set("acvs", acvs, m, "the cable velocity (rows of J)")
-    if _is(S, "Box"):
-        lo = _attr(S, "lo")
-        hi = _attr(S, "hi")
+    S = check_set("acvs", acvs, m, "the cable velocity (rows of J)", "no ACVS to test")
+    if is_set(S, "Box"):
+        lo = set_array(S, "lo")
+        hi = set_array(S, "hi")
         eye = np.eye(m)
         cab = np.arange(m, dtype=np.int64)
         return _Limits(
@@ -516,22 +497,15 @@ def _lp(J: ArrayLike, rts: Any, acvs: Any, tol: float | None = None) -> Any:
         )
     if single:
         return results[0]
-    feas = np.array([r.feasible for r in results], dtype=bool)
-    marg = np.array([r.margin for r in results], dtype=np.float64)
-    mask = np.zeros((len(results), lim.n_constraints), dtype=bool)
-    for k, r in enumerate(results):
-        for v in r.violations:
-            mask[k, v.constraint] = True
-    return BatchFeasibility(feas, marg, mask, "lp")
+    return batch_of(results, "lp", lim.n_constraints)
 
 
-#: the twist-feasibility backends, by name
-BACKENDS = BackendRegistry(kind="twist")
-BACKENDS.register("cable-space", _cable_space)
-BACKENDS.register("twist-space", _twist_space)
-BACKENDS.register("lp", _lp)
-# backends that accept a batch (N, m, n) themselves; others are called pose by pose
-_BATCHED: set[str] = {"cable-space", "twist-space", "lp"}
+#: the twist-feasibility backends, by name; all accept a batch (N, m, n) and all measure
+#: the same margin (docs/architecture.md), so cross_check compares margins too
+BACKENDS = BackendRegistry(kind="twist", margins_shared=True)
+BACKENDS.register("cable-space", _cable_space, batched=True)
+BACKENDS.register("twist-space", _twist_space, batched=True)
+BACKENDS.register("lp", _lp, batched=True)
 
 
 def register_backend(
@@ -553,11 +527,7 @@ def register_backend(
         :class:`~polycdpr._feasibility.BatchFeasibility`; otherwise batches are fed
         to it one pose at a time.
     """
-    BACKENDS.register(name, function, replace=replace)
-    if batched:
-        _BATCHED.add(name)
-    else:
-        _BATCHED.discard(name)
+    BACKENDS.register(name, function, replace=replace, batched=batched)
 
 
 def twist_feasible(
@@ -597,22 +567,12 @@ def twist_feasible(
     Dispatch to the backend; see :func:`_cable_space`, :func:`_twist_space`,
     :func:`_lp` (seed paper, eqs. (7) and (14)).
     """
-    fn = BACKENDS.get(method)
+    BACKENDS.get(method)
     J3, single = _jacobian(J)
-    if single or method in _BATCHED:
-        return fn(J3[0] if single else J3, rts, acvs, tol)
-    # a third-party backend that handles one pose at a time
-    _prepare(J3, rts, acvs)  # validate once, with clear errors, before the loop
-    res = [fn(Jm, rts, acvs, tol) for Jm in J3]
-    mask_width = max((v.constraint + 1 for r in res for v in r.violations), default=0)
-    mask = np.zeros((len(res), mask_width), dtype=bool)
-    for k, r in enumerate(res):
-        for v in r.violations:
-            mask[k, v.constraint] = True
-    return BatchFeasibility(
-        np.array([bool(r) for r in res]), np.array([r.margin for r in res], dtype=np.float64),
-        mask, method,
-    )
+    if single or BACKENDS.is_batched(method):
+        return BACKENDS.run(method, J3, single, rts, acvs, tol)
+    _prepare(J3, rts, acvs)  # validate once, with clear errors, before the pose loop
+    return BACKENDS.run(method, J3, single, rts, acvs, tol)
 
 
 def cross_check(
@@ -628,31 +588,11 @@ def cross_check(
     tolerance because one backend is an LP; ``scale`` is the magnitude of the limits
     and of the required cable velocities at the pose.
     """
-    names = list(methods) if methods is not None else BACKENDS.names()
-    J3, single, req, lim = _prepare(J, rts, acvs)
-    results = {name: twist_feasible(J, rts, acvs, method=name, tol=tol) for name in names}
-    scale = _scale(_row_support(J3, req, lim, "cable"), lim)
-    band_rt = tolerance.lp_rtol(tol)
-    if single:
-        return BACKENDS.cross_check(results, band_rt, float(scale[0]))
-    band = band_rt * scale
-    ref_name = names[0]
-    ref = results[ref_name]
-    for name in names[1:]:
-        res = results[name]
-        near = (np.abs(res.margin) <= band) & (np.abs(ref.margin) <= band)
-        clash = ((res.feasible != ref.feasible) & ~near) | (np.abs(res.margin - ref.margin) > band)
-        if clash.any():
-            k = int(np.flatnonzero(clash)[0])
-            detail = ", ".join(
-                f"{n}: feasible={bool(r.feasible[k])} margin={r.margin[k]:.12g}"
-                for n, r in results.items()
-            )
-            raise BackendDisagreement(
-                f"twist backends {ref_name!r} and {name!r} disagree at pose {k} ({detail})",
-                dict(results),
-            )
-    return results
+    J3, _, req, lim = _prepare(J, rts, acvs)
+    return BACKENDS.check(
+        lambda name: twist_feasible(J, rts, acvs, method=name, tol=tol),
+        methods, tolerance.lp_rtol(tol), _scale(_row_support(J3, req, lim, "cable"), lim),
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -731,10 +671,10 @@ def available_twist_set(J: ArrayLike, acvs: ConvexSet) -> HPolytope:
             f"J must be one Jacobian (m, n) for a set; got a batch {J3.shape}"
         )
     Jm = J3[0]
-    S = _check_set("acvs", acvs, Jm.shape[0], "the cable velocity (rows of J)")
-    if _is(S, "Box"):
-        lo = _attr(S, "lo")
-        hi = _attr(S, "hi")
+    S = check_set("acvs", acvs, Jm.shape[0], "the cable velocity (rows of J)", "no ACVS to test")
+    if is_set(S, "Box"):
+        lo = set_array(S, "lo")
+        hi = set_array(S, "hi")
         return HPolytope(np.vstack([Jm, -Jm]), np.concatenate([hi, -lo]))
     return S.to_h().preimage(Jm)
 

@@ -529,7 +529,7 @@ def twist_feasible_workspace(
             assert treq is not None
             res = _twist._batch(J, treq, lim_rows, rt, "twist", method)
         else:
-            res = fn(J, rts, acvs, tol) if method in _twist._BATCHED else \
+            res = fn(J, rts, acvs, tol) if _twist.BACKENDS.is_batched(method) else \
                 _twist.twist_feasible(J, rts, acvs, method=method, tol=tol)
         feasible[rows] = res.feasible
         margin[rows] = res.margin

@@ -61,8 +61,16 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from polycdpr._feasibility import BackendRegistry, BatchFeasibility, Feasibility, Violation
-from polycdpr.errors import BackendDisagreement, InvalidInputError, NumericalError, UnboundedError
+from polycdpr._feasibility import (
+    BackendRegistry,
+    BatchFeasibility,
+    Feasibility,
+    Violation,
+    check_set,
+    is_set,
+    set_array,
+)
+from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
 from polycdpr.sets import tolerance
 from polycdpr.sets._checks import as_batch_of_matrices, as_finite
 from polycdpr.sets.base import ConvexSet
@@ -194,38 +202,16 @@ class _Tensions:
         return float(max(np.abs(self.b).max(initial=0.0), np.abs(self.beq).max(initial=0.0)))
 
 
-def _attr(S: object, name: str) -> Array:
-    """An array attribute of a set (``lo``, ``hi``, ``center``, ``generators``) as floats."""
-    return np.asarray(getattr(S, name), dtype=np.float64)
-
-
-def _is(obj: object, name: str) -> bool:
-    return any(cls.__name__ == name for cls in type(obj).__mro__)
-
-
-def _check_set(name: str, S: Any, dim: int, what: str) -> ConvexSet:
-    if not isinstance(S, ConvexSet):
-        raise InvalidInputError(
-            f"{name} must be a polycdpr set (HPolytope, VPolytope, Zonotope or Box), "
-            f"got {type(S).__name__}"
-        )
-    if S.ambient_dim != dim:
-        raise InvalidInputError(f"{name} lives in R^{S.ambient_dim} but {what} has dimension {dim}")
-    if S.is_empty():
-        raise InvalidInputError(f"{name} is empty")
-    return S
-
-
 def _required(rws: Any, n: int) -> _Required:
-    S = _check_set("rws", rws, n, "the wrench (rows of W)")
-    if _is(S, "Box"):
-        lo = _attr(S, "lo")
-        hi = _attr(S, "hi")
+    S = check_set("rws", rws, n, "the wrench (rows of W)")
+    if is_set(S, "Box"):
+        lo = set_array(S, "lo")
+        hi = set_array(S, "hi")
         h = (hi - lo) / 2.0
         return _Required("zonotope", n, c=(lo + hi) / 2.0, G=np.diag(h)[:, h > 0])
-    if _is(S, "Zonotope"):
-        c = _attr(S, "center")
-        G = _attr(S, "generators").reshape(n, -1)
+    if is_set(S, "Zonotope"):
+        c = set_array(S, "center")
+        G = set_array(S, "generators").reshape(n, -1)
         return _Required("zonotope", n, c=c, G=G)
     if not S.is_bounded():
         raise InvalidInputError("rws must be bounded (a polytope of required wrenches)")
@@ -240,12 +226,12 @@ def _required(rws: Any, n: int) -> _Required:
 
 
 def _tensions(tensions: Any, m: int) -> _Tensions:
-    S = _check_set("tensions", tensions, m, "the tension vector (columns of W)")
+    S = check_set("tensions", tensions, m, "the tension vector (columns of W)")
     if not S.is_bounded():
         raise InvalidInputError("tensions must be a bounded set (cable tensions are limited)")
-    if _is(S, "Box"):
-        lo = _attr(S, "lo")
-        hi = _attr(S, "hi")
+    if is_set(S, "Box"):
+        lo = set_array(S, "lo")
+        hi = set_array(S, "hi")
         eye = np.eye(m)
         cab = np.arange(m, dtype=np.intp)
         h = (hi - lo) / 2.0
@@ -256,9 +242,9 @@ def _tensions(tensions: Any, m: int) -> _Tensions:
         )
     zc: Array | None = None
     zG: Array | None = None
-    if _is(S, "Zonotope"):
-        zc = _attr(S, "center")
-        zG = _attr(S, "generators").reshape(m, -1)
+    if is_set(S, "Zonotope"):
+        zc = set_array(S, "center")
+        zG = set_array(S, "generators").reshape(m, -1)
     H = S.to_h()
     A = np.asarray(H.A, dtype=float).reshape(-1, m)
     b = np.asarray(H.b, dtype=float).reshape(-1)
@@ -633,14 +619,12 @@ def _tension_violations(
 # Registry and public entry points
 # --------------------------------------------------------------------------------------
 
-#: the wrench-feasibility backends, by name
-BACKENDS = BackendRegistry(kind="wrench")
-BACKENDS.register("wrench-space", _wrench_space)
-BACKENDS.register("tension-space", _tension_space)
-# backends that accept a batch (N, n, m) themselves; others are called pose by pose
-_BATCHED: set[str] = {"wrench-space", "tension-space"}
-# what each backend's margin measures: margins are compared only within one kind
-_MARGIN_KIND: dict[str, str] = {"wrench-space": "wrench", "tension-space": "tension"}
+#: the wrench-feasibility backends, by name.  Both accept a batch (N, n, m); their
+#: margins measure different things (capacity in N and N·m, tension in N), and a
+#: registered backend's margin is its own unless it says which kind it is
+BACKENDS = BackendRegistry(kind="wrench", margins_shared=False)
+BACKENDS.register("wrench-space", _wrench_space, batched=True, margin_kind="wrench")
+BACKENDS.register("tension-space", _tension_space, batched=True, margin_kind="tension")
 
 
 def register_backend(
@@ -671,15 +655,7 @@ def register_backend(
         string (or None) for a margin of its own.  :func:`cross_check` compares
         margins only between backends of the same kind.
     """
-    BACKENDS.register(name, function, replace=replace)
-    if batched:
-        _BATCHED.add(name)
-    else:
-        _BATCHED.discard(name)
-    if margin_kind is None:
-        _MARGIN_KIND.pop(name, None)
-    else:
-        _MARGIN_KIND[name] = str(margin_kind)
+    BACKENDS.register(name, function, replace=replace, batched=batched, margin_kind=margin_kind)
 
 
 def wrench_feasible(
@@ -731,22 +707,13 @@ def wrench_feasible(
     ---------
     Dispatch to the backend; see :func:`_wrench_space` and :func:`_tension_space`.
     """
-    fn = BACKENDS.get(method)
+    BACKENDS.get(method)
     W3, single = _wrench_matrix(W)
-    if single or method in _BATCHED:
-        return fn(W3[0] if single else W3, rws, tensions, tol, external_wrench)
+    if single or BACKENDS.is_batched(method):
+        return BACKENDS.run(method, W3, single, rws, tensions, tol, external_wrench)
+    # validate once, with clear errors, before the pose loop; one external wrench per pose
     _, _, _, _, we = _prepare(W3, rws, tensions, external_wrench)
-    res = [fn(Wk, rws, tensions, tol, we[k]) for k, Wk in enumerate(W3)]
-    width = max((v.constraint + 1 for r in res for v in r.violations), default=0)
-    mask = np.zeros((len(res), width), dtype=bool)
-    for k, r in enumerate(res):
-        for v in r.violations:
-            if v.constraint >= 0:
-                mask[k, v.constraint] = True
-    return BatchFeasibility(
-        np.array([bool(r) for r in res]), np.array([r.margin for r in res], dtype=float),
-        mask, method,
-    )
+    return BACKENDS.run(method, W3, single, per_pose=lambda k: (rws, tensions, tol, we[k]))
 
 
 def _band_scale(W3: Array, req: _Required, ten: _Tensions, we: Array) -> Array:
@@ -776,42 +743,12 @@ def cross_check(
     wrench-space (capacity, N and N·m) and tension-space (N of tension) margins are
     different quantities, so only their verdicts are compared.
     """
-    names = list(methods) if methods is not None else BACKENDS.names()
-    W3, single, req, ten, we = _prepare(W, rws, tensions, external_wrench)
-    results = {
-        name: wrench_feasible(W, rws, tensions, method=name, tol=tol,
-                              external_wrench=external_wrench)
-        for name in names
-    }
-    rt = tolerance.lp_rtol(tol)
-    scale = _band_scale(W3, req, ten, we)
-    band = rt * scale
-    if single:
-        BACKENDS.cross_check(results, rt, float(scale[0]), compare_margins=False)
-        for kind in {_MARGIN_KIND.get(nm, nm) for nm in names}:
-            group = {nm: results[nm] for nm in names if _MARGIN_KIND.get(nm, nm) == kind}
-            if len(group) > 1:
-                BACKENDS.cross_check(group, rt, float(scale[0]))
-        return results
-    ref_name = names[0]
-    ref = results[ref_name]
-    for name in names[1:]:
-        res = results[name]
-        near = (np.abs(res.margin) <= band) & (np.abs(ref.margin) <= band)
-        clash = (res.feasible != ref.feasible) & ~near
-        if _MARGIN_KIND.get(name, name) == _MARGIN_KIND.get(ref_name, ref_name):
-            clash |= np.abs(res.margin - ref.margin) > band
-        if clash.any():
-            k = int(np.flatnonzero(clash)[0])
-            detail = ", ".join(
-                f"{n}: feasible={bool(r.feasible[k])} margin={r.margin[k]:.12g}"
-                for n, r in results.items()
-            )
-            raise BackendDisagreement(
-                f"wrench backends {ref_name!r} and {name!r} disagree at pose {k} ({detail})",
-                dict(results),
-            )
-    return results
+    W3, _, req, ten, we = _prepare(W, rws, tensions, external_wrench)
+    return BACKENDS.check(
+        lambda name: wrench_feasible(W, rws, tensions, method=name, tol=tol,
+                                     external_wrench=external_wrench),
+        methods, tolerance.lp_rtol(tol), _band_scale(W3, req, ten, we),
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -846,14 +783,14 @@ def available_wrench_set(W: ArrayLike, tensions: ConvexSet) -> ConvexSet:
     W3, single = _wrench_matrix(W)
     if not single:
         raise InvalidInputError(f"W must be one wrench matrix (n, m) for a set; got {W3.shape}")
-    S = _check_set("tensions", tensions, W3.shape[2], "the tension vector (columns of W)")
+    S = check_set("tensions", tensions, W3.shape[2], "the tension vector (columns of W)")
     if not S.is_bounded():
         raise InvalidInputError("tensions must be a bounded set (cable tensions are limited)")
-    if _is(S, "Zonotope"):
+    if is_set(S, "Zonotope"):
         from polycdpr.sets.zonotope import Zonotope
 
-        c = _attr(S, "center")
-        G = _attr(S, "generators").reshape(W3.shape[2], -1)
+        c = set_array(S, "center")
+        G = set_array(S, "generators").reshape(W3.shape[2], -1)
         return Zonotope(W3[0] @ c, W3[0] @ G)
     return S.linear_map(W3[0])
 

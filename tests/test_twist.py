@@ -452,8 +452,7 @@ def test_register_backend_and_disagreement_is_raised() -> None:
         with pytest.raises(BackendDisagreement, match="pose 0"):
             twist.cross_check(np.stack([J, J]), UNIT_RTS, acvs)
     finally:
-        twist.BACKENDS._backends.pop("test-wrong", None)
-        twist._BATCHED.discard("test-wrong")
+        twist.BACKENDS.unregister("test-wrong")
     assert "test-wrong" not in twist.BACKENDS.names()
 
 

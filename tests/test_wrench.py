@@ -17,7 +17,7 @@ from scipy.optimize import linprog as scipy_linprog
 from scipy.spatial import ConvexHull
 
 from polycdpr import wrench
-from polycdpr._feasibility import BatchFeasibility, Feasibility
+from polycdpr._feasibility import BatchFeasibility, Feasibility, Violation
 from polycdpr.errors import BackendDisagreement, InvalidInputError
 from polycdpr.robot import CableRobot, load_robot
 from polycdpr.sets.base import ConvexSet
@@ -478,7 +478,34 @@ def test_register_backend_and_cross_check_detects_disagreement() -> None:
         with pytest.raises(InvalidInputError, match="exists already"):
             wrench.register_backend("liar", liar)
     finally:
-        wrench.BACKENDS._backends.pop("liar", None)
+        wrench.BACKENDS.unregister("liar")
+
+
+def test_unbatched_backend_gets_each_poses_external_wrench() -> None:
+    """A backend registered without ``batched`` sees one pose at a time, with that pose's
+    external wrench, and its results come back as one BatchFeasibility."""
+    seen: list[np.ndarray] = []
+
+    def one_pose(W, rws, tensions, tol=None, external_wrench=None):  # type: ignore[no-untyped-def]
+        assert W.shape == (2, 4)
+        seen.append(np.asarray(external_wrench))
+        k = len(seen) - 1
+        return Feasibility(k % 2 == 0, 1.0 - k, (Violation(k, "facet", 0, np.zeros(2), 1.0),))
+
+    wrench.register_backend("one-pose", one_pose, margin_kind="wrench")
+    try:
+        r = square_robot(100.0)
+        W = r.wrench_matrix(np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]]))
+        tens = Box(np.zeros(4), np.full(4, 100.0))
+        rws = Box([-1.0, -1.0], [1.0, 1.0])
+        we = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+        b = wrench.wrench_feasible(W, rws, tens, method="one-pose", external_wrench=we)
+        np.testing.assert_array_equal(np.array(seen), we)
+        assert isinstance(b, BatchFeasibility) and b.method == "one-pose"
+        assert b.feasible.tolist() == [True, False, True] and b.margin.tolist() == [1, 0, -1]
+        assert b.violations is not None and b.violations.tolist() == np.eye(3, dtype=bool).tolist()
+    finally:
+        wrench.BACKENDS.unregister("one-pose")
 
 
 def test_bad_input_errors() -> None:
