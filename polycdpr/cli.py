@@ -275,7 +275,8 @@ def _add_wrench_options(p: argparse.ArgumentParser, rws_required: bool = True) -
         help="required wrench set: external wrenches [force, moment] the platform must "
         "withstand (N, N·m): '100' (every coordinate in [-100, 100]), '100,20' (robots with "
         "moments: +-100 N on every force, +-20 N·m on every moment), one item per wrench "
-        "coordinate ('-50:50,-50:50,-200:0'), or a .json/.toml/.npz polytope file",
+        "coordinate (--rws=-50:50,-50:50,-200:0: a value starting with '-' needs '='), "
+        "or a .json/.toml/.npz polytope file",
     )
     p.add_argument(
         "--tensions", metavar="SET",
