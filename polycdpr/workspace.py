@@ -124,6 +124,23 @@ class PoseGrid:
         return grid_edges(self.shape)
 
 
+#: the largest grid :func:`grid` builds (its positions are held in memory, 8 bytes
+#: per coordinate: 10^8 planar poses are 1.6 GB)
+MAX_GRID_POSES: int = 10**8
+
+
+def _check_grid_size(shape: tuple[int, ...]) -> None:
+    # the grid is materialised (N, dp): refuse before numpy fails with a MemoryError
+    total = 1
+    for k in shape:
+        total *= int(k)
+    if total > MAX_GRID_POSES:
+        raise InvalidInputError(
+            f"bounds/count/step give {total:,} poses, more than MAX_GRID_POSES = "
+            f"{MAX_GRID_POSES:,}: sweep the workspace as several grids"
+        )
+
+
 def _axis(name: str, lo: float, hi: float, count: int | None, step: float | None) -> Array:
     if not (np.isfinite(lo) and np.isfinite(hi)):
         raise InvalidInputError(f"{name}: bounds must be finite, got ({lo}, {hi})")
@@ -134,6 +151,7 @@ def _axis(name: str, lo: float, hi: float, count: int | None, step: float | None
             raise InvalidInputError(f"{name}: step must be positive, got {step}")
         # the small allowance keeps hi itself when (hi - lo) is a multiple of step
         k = int(np.floor((hi - lo) / step * (1 + 1e-12) + 1e-9))
+        _check_grid_size((k + 1,))
         return np.asarray(lo + step * np.arange(k + 1), dtype=np.float64)
     if count is None:
         raise InvalidInputError(f"{name}: give a count or a step")
@@ -141,6 +159,7 @@ def _axis(name: str, lo: float, hi: float, count: int | None, step: float | None
         raise InvalidInputError(f"{name}: count must be a positive integer, got {count}")
     if count > 1 and hi == lo:
         raise InvalidInputError(f"{name}: {count} points on an empty interval [{lo}, {hi}]")
+    _check_grid_size((int(count),))
     return np.linspace(lo, hi, int(count))
 
 
@@ -212,9 +231,10 @@ def grid(
         _axis(f"bounds[{i}]", float(B[i, 0]), float(B[i, 1]), counts[i], steps[i])
         for i in range(dp)
     )
+    shape = tuple(a.shape[0] for a in axes)
+    _check_grid_size(shape)
     mesh = np.meshgrid(*axes, indexing="ij")
     pos = np.stack([g.reshape(-1) for g in mesh], axis=1)
-    shape = tuple(a.shape[0] for a in axes)
     if orientations is None:
         return PoseGrid(pos, orientation, shape, axes)
     if orientation is not None:
@@ -229,6 +249,7 @@ def grid(
             f"orientations must be angles (K,) or rotation matrices (K, 3, 3), got {Os.shape}"
         )
     K = Os.shape[0]
+    _check_grid_size((*shape, K))
     P = np.repeat(pos, K, axis=0)
     ori = np.tile(Os, (pos.shape[0],) + (1,) * (Os.ndim - 1))
     return PoseGrid(P, ori, (*shape, K), axes, Os)

@@ -83,6 +83,15 @@ def test_grid_bad_input() -> None:
         workspace.grid(np.zeros((2, 4)), 3)
     with pytest.raises(InvalidInputError, match="orientations"):
         workspace.grid([[0.0, 1.0]], 2, orientations=np.zeros((2, 2)))
+    # a grid too large to hold is refused before numpy runs out of memory
+    with pytest.raises(InvalidInputError, match="MAX_GRID_POSES"):
+        workspace.grid([(0, 1, 10**5), (0, 1, 10**5)])
+    with pytest.raises(InvalidInputError, match="MAX_GRID_POSES"):
+        workspace.grid([[0.0, 1.0]], 10**12)
+    with pytest.raises(InvalidInputError, match="MAX_GRID_POSES"):
+        workspace.grid([[0.0, 1.0]], step=1e-12)
+    with pytest.raises(InvalidInputError, match="MAX_GRID_POSES"):
+        workspace.grid([[0.0, 1.0], [0.0, 1.0]], 10**4, orientations=np.zeros(10))
 
 
 def test_grid_edges_match_brute_force() -> None:
