@@ -15,6 +15,7 @@ __all__ = [
     "NumericalError",
     "PolycdprError",
     "UnboundedError",
+    "ZeroLengthCableError",
 ]
 
 
@@ -31,6 +32,29 @@ class InvalidInputError(PolycdprError, ValueError):
 
 class UnboundedError(InvalidInputError):
     """A bounded set is required (e.g. for ``vertices``) but the set is unbounded."""
+
+
+class ZeroLengthCableError(InvalidInputError):
+    """A pose puts a cable's attachment point on its exit point.
+
+    The cable direction, hence the wrench matrix and the Jacobian, is undefined there.
+
+    Attributes
+    ----------
+    pose : int
+        Index of the pose in the batch that was passed (0-based).
+    cable : int
+        Index of the cable (0-based; messages number cables from 1).
+    """
+
+    def __init__(self, argument: str, pose: int, cable: int) -> None:
+        super().__init__(
+            f"{argument}: cable {cable + 1} has zero length at pose {pose} "
+            "(the attachment point is on the exit point; its direction is undefined)"
+        )
+        self.argument = argument
+        self.pose = pose
+        self.cable = cable
 
 
 class NumericalError(PolycdprError, ArithmeticError):

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from polycdpr import twist as _twist
-from polycdpr.errors import InvalidInputError
+from polycdpr.errors import InvalidInputError, ZeroLengthCableError
 from polycdpr.sets import tolerance
 from polycdpr.sets._checks import as_finite
 from polycdpr.sets.base import ConvexSet
@@ -261,6 +261,15 @@ class _Poses:
     orientation: Any
     batched_orientation: bool
     grid: PoseGrid | None
+
+
+def _per_chunk(method: Any, ps: _Poses, rows: slice, ori: Any) -> Array:
+    """``robot.jacobian`` / ``robot.wrench_matrix`` on one chunk of the sweep; a
+    zero-length cable is reported with its index among all the poses."""
+    try:
+        return np.asarray(method(ps.positions[rows], ori))
+    except ZeroLengthCableError as exc:
+        raise ZeroLengthCableError("poses", exc.pose + int(rows.start or 0), exc.cable) from None
 
 
 def _poses(robot: Any, poses: Any) -> _Poses:
@@ -531,7 +540,7 @@ def twist_feasible_workspace(
     done = 0
     for rows in _chunks(N, int(chunk_size)):
         ori = ps.orientation[rows] if ps.batched_orientation else ps.orientation
-        J = robot.jacobian(ps.positions[rows], ori)
+        J = _per_chunk(robot.jacobian, ps, rows, ori)
         lo_v: NDArray[np.float64] | None
         hi_v: NDArray[np.float64] | None
         if centred_box and symmetric:
@@ -697,7 +706,7 @@ def wrench_feasible_workspace(
     masks: list[NDArray[np.bool_] | None] = []
     for rows in _chunks(N, int(chunk_size)):
         ori = ps.orientation[rows] if ps.batched_orientation else ps.orientation
-        W = robot.wrench_matrix(ps.positions[rows], ori)
+        W = _per_chunk(robot.wrench_matrix, ps, rows, ori)
         we = _external_chunk(robot, ps, rows, we_all, gravity)
         res = _wrench.wrench_feasible(
             W, rws, tensions, method=method, tol=tol, external_wrench=we

@@ -12,7 +12,7 @@ from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
 from polycdpr import twist, workspace
-from polycdpr.errors import InvalidInputError
+from polycdpr.errors import InvalidInputError, ZeroLengthCableError
 from polycdpr.robot import CableRobot, load_robot
 from polycdpr.sets.hpolytope import HPolytope
 from polycdpr.sets.zonotope import Box
@@ -294,3 +294,16 @@ def test_feasible_components_match_scipy_label(shape: tuple[int, ...], seed: int
 def test_feasible_components_bad_input() -> None:
     with pytest.raises(InvalidInputError, match="entries"):
         workspace.feasible_components((3, 3), np.ones(8, dtype=bool))
+
+
+def test_zero_length_cable_is_reported_at_its_pose_in_the_sweep(paper: CableRobot) -> None:
+    # the bad pose sits in the third chunk: its index must count every pose before it
+    P = np.tile([[1.0, 1.0]], (25, 1))
+    P[21] = paper.exit_points[1]
+    rts = Box([-1.0, -1.0], [1.0, 1.0])
+    with pytest.raises(ZeroLengthCableError, match=r"poses: cable 2 has zero length at pose 21"):
+        workspace.twist_feasible_workspace(paper, P, rts, chunk_size=10)
+    try:
+        workspace.twist_feasible_workspace(paper, P, rts, chunk_size=10)
+    except ZeroLengthCableError as exc:
+        assert (exc.pose, exc.cable) == (21, 1)

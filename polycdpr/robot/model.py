@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from polycdpr.errors import InvalidInputError
+from polycdpr.errors import InvalidInputError, ZeroLengthCableError
 from polycdpr.robot.patterns import MotionPattern, get_pattern
 from polycdpr.robot.rotations import (
     as_rotation_matrices,
@@ -426,10 +426,7 @@ class CableRobot:
             thr = float(tolerance.threshold(tolerance.rtol(tol), self._scale))
             if sq.min() <= thr * thr:
                 i, j = np.unravel_index(np.argmin(sq), sq.shape)
-                raise InvalidInputError(
-                    f"position: cable {int(i) + 1} has zero length at pose {int(j) + start} "
-                    "(the attachment point is on the exit point; its direction is undefined)"
-                )
+                raise ZeroLengthCableError("position", int(j) + start, int(i))
             np.sqrt(sq, out=sq)
             np.divide(1.0, sq, out=sq)
             if what == "units":
