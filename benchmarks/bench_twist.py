@@ -19,7 +19,9 @@ Measured in the same run:
 * (c) a per-pose loop through cdd: the RCVS as a polytope (facet enumeration of the
   64 vertex images by cdd, with its equalities, as a polytope library builds ``J·RTS``),
   its generators tested against the limits; (c') the same plus cdd's vertex
-  enumeration of those facets (timed on C poses, extrapolated).
+  enumeration of those facets; (c-raw) the facet enumeration of (c) by pycddlib
+  called directly, with none of polycdpr's conditioning and verification (what a
+  plain pycddlib script costs) (timed on C poses, extrapolated).
 
 Targets (issue 4): ours >= 10^6 poses/s; within 1.5x of (a); >= 30x (b); >= 500x (c).
 """
@@ -101,6 +103,22 @@ def per_pose_cdd(robot: Any, P: np.ndarray, T: np.ndarray, roundtrip: bool) -> n
     return out
 
 
+def per_pose_raw_cdd(robot: Any, P: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """(c-raw) per pose: pycddlib's facet enumeration of the 64 vertex images, called
+    directly (no scaling, no verification), then the images tested against the limits."""
+    import cdd
+
+    out = np.empty(P.shape[0])
+    ones = np.ones((T.shape[0], 1))
+    for k, p in enumerate(P):
+        J = robot.jacobian(p)
+        V = T @ J.T
+        mat = cdd.matrix_from_array(np.hstack([ones, V]), rep_type=cdd.RepType.GENERATOR)
+        cdd.copy_inequalities(cdd.polyhedron_from_matrix(mat))
+        out[k] = (LIMIT - np.abs(V)).min()
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=1_000_000)
@@ -143,8 +161,10 @@ def main() -> None:
     idc = np.linspace(0, N - 1, args.cdd_poses).astype(int)
     t_c, marg_c = _best_of(lambda: per_pose_cdd(robot, P[idc], T, False), 1)
     t_c2, marg_c2 = _best_of(lambda: per_pose_cdd(robot, P[idc], T, True), 1)
+    t_c3, marg_c3 = _best_of(lambda: per_pose_raw_cdd(robot, P[idc], T), 1)
     if not (np.allclose(marg_c, res.margin[idc], atol=1e-7)
-            and np.allclose(marg_c2, res.margin[idc], atol=1e-7)):
+            and np.allclose(marg_c2, res.margin[idc], atol=1e-7)
+            and np.allclose(marg_c3, res.margin[idc], atol=1e-12)):
         raise SystemExit("ours and the per-pose cdd loop disagree")
 
     rate = N / t_ours
@@ -152,6 +172,7 @@ def main() -> None:
     rate_b = args.loop_poses / t_b
     rate_c = args.cdd_poses / t_c
     rate_c2 = args.cdd_poses / t_c2
+    rate_c3 = args.cdd_poses / t_c3
     print(f"feasible fraction {res.fraction:.4f}; peak traced memory of one sweep "
           f"{peak / 2**20:.1f} MiB (the whole result arrays included)")
     print(f"ours          {rate:12.4g} poses/s  ({t_ours:.3f} s)          target >= 1e6")
@@ -163,6 +184,8 @@ def main() -> None:
           f"(timed on {args.cdd_poses} poses, extrapolated; cdd V->H of the RCVS)")
     print(f"(c') cdd H->V {rate_c2:12.4g} poses/s  ours is {rate / rate_c2:8.1f}x  "
           f"(same, plus cdd's vertex enumeration of the RCVS facets)")
+    print(f"(c-raw) cdd   {rate_c3:12.4g} poses/s  ours is {rate / rate_c3:8.1f}x  "
+          f"(pycddlib V->H of the RCVS called directly, unverified)")
 
 
 if __name__ == "__main__":
