@@ -16,6 +16,10 @@ or corrupt facets when the data are badly scaled, see DESIGN.md "Known traps").
 
 from __future__ import annotations
 
+import functools
+import itertools
+import math
+
 import cdd
 import numpy as np
 from numpy.typing import NDArray
@@ -58,9 +62,14 @@ def h_to_v(
     output ``lin_set`` marks lines.
 
     Verification: every vertex must satisfy every row, every ray and line the
-    recession cone (soundness); and, converting the answer back with cdd,
-    every facet of ``conv(V) + cone(R) + span(L)`` must be valid for the input
-    (completeness: a missing vertex shows up as a facet that cuts the input).
+    recession cone (soundness); and every edge leaving a found vertex must end
+    at a found vertex or be a found ray (completeness: the graph of a
+    polyhedron is connected, so a missing vertex is the end of an edge from a
+    found one), see :func:`_check_edges_complete`: in closed form at simple
+    vertices (inverse of the tight rows) and at degenerate ones with a few
+    edges more than d (:func:`_degenerate_vertices_complete`, through the
+    polar of the tangent cone), through a small cdd run on the tangent cone
+    otherwise.
     On failure cdd is re-run with other row orders and in a rotated frame
     before giving up.
 
@@ -99,7 +108,7 @@ def h_to_v(
 def _verified_h2v(A: Array, b: Array, E: Array, e: Array, eps: float) -> tuple[Array, Array, Array]:
     """H-to-V of a conditioned problem, checked; retried over row orders and rotations."""
     failure = "nothing tried"
-    for order, Q in _attempts(A.shape[1]):
+    for order, Q in _attempts(A.shape[1], _H2V_ORDERS):
         try:
             Y, R, L = _h2v(A @ Q, b, E @ Q, e, order)
             Y, R, L = Y @ Q.T, R @ Q.T, L @ Q.T
@@ -168,23 +177,34 @@ def v_to_h(
     raise NumericalError(f"cdd V-to-H did not verify under any row order: {failure}")
 
 
-#: row orders tried in turn; MAX_INDEX first, as it was the fastest on the benchmark's
-#: zonotope and no less reliable than cdd's default (LEX_MIN) on random polytopes
+#: row orders tried in turn for V-to-H; MAX_INDEX first, as it was the fastest on the
+#: benchmark's zonotope and no less reliable than cdd's default (LEX_MIN) on random
+#: polytopes
 _ORDERS: tuple[cdd.RowOrderType | None, ...] = (
     cdd.RowOrderType.MAX_INDEX,
     None,
     cdd.RowOrderType.MIN_CUTOFF,
     cdd.RowOrderType.LEX_MAX,
 )
+#: and for H-to-V: cdd's default first, 15-20 % faster than MAX_INDEX on the benchmark's
+#: zonotope H-rep once conditioned (112 rows, 240 vertices: 106 ms against 125 ms)
+_H2V_ORDERS: tuple[cdd.RowOrderType | None, ...] = (
+    None,
+    cdd.RowOrderType.MAX_INDEX,
+    cdd.RowOrderType.MIN_CUTOFF,
+    cdd.RowOrderType.LEX_MAX,
+)
 
 
-def _attempts(d: int) -> list[tuple[cdd.RowOrderType | None, Array]]:
+def _attempts(
+    d: int, orders: tuple[cdd.RowOrderType | None, ...] = _ORDERS
+) -> list[tuple[cdd.RowOrderType | None, Array]]:
     """(row order, rotation) pairs to try: the row orders unrotated, then two of them
     in a fixed random rotation (floating-point DD is sensitive to both; the same
     rotation every time keeps results reproducible)."""
     Q = np.linalg.qr(np.random.default_rng(1234567).standard_normal((d, d)))[0]
     eye = np.eye(d)
-    return [(o, eye) for o in _ORDERS] + [(_ORDERS[0], Q), (_ORDERS[1], Q)]
+    return [(o, eye) for o in orders] + [(orders[0], Q), (orders[1], Q)]
 
 
 def _h2v(
@@ -326,6 +346,9 @@ def _check_edges_complete(
                             "ray (a vertex was dropped)"
                         )
                 todo[simple] = False
+        rest = np.flatnonzero(todo & (counts > d))
+        if rest.size:
+            todo[rest[_degenerate_vertices_complete(A, tight, Y, Rp, rest, eps)]] = False
     pe = E.shape[0]
     for u in np.flatnonzero(todo):
         # the tangent cone {y : A_T y <= 0, E y = 0} as cdd rows [0 | -A]
@@ -359,6 +382,166 @@ def _check_edges_complete(
                 "cdd H-to-V: an edge leaves a vertex towards no found vertex or ray "
                 "(a vertex was dropped)"
             )
+
+
+#: at most this many (d-1)-subsets of a vertex's edges are enumerated in closed form;
+#: beyond, the tangent cone goes to cdd (a cost bound, not a tolerance)
+_MAX_SUBSETS = 256
+
+
+def _degenerate_vertices_complete(
+    A: Array, tight: NDArray[np.bool_], Y: Array, R: Array, us: NDArray[np.intp], eps: float
+) -> NDArray[np.bool_]:
+    """Which degenerate vertices ``us`` provably have every edge found (closed form).
+
+    Pointed case without equalities.  At a vertex u, let ``C`` be the cone of the
+    directions to the found vertices adjacent to u, and the found rays; C lies in
+    the tangent cone ``T = {y : A_T y <= 0}`` (every found point is in the set).
+    They are equal iff their polars are: ``C° = {z : D z <= 0}`` (D the unit
+    directions) must equal ``T° = cone(a_i, i in T)``, i.e. every extreme ray of
+    C° must be parallel to a row tight at u (the extreme rays of ``cone(a_i)`` are
+    among the ``a_i``; a ray of C° outside ``T°`` is parallel to none).  The
+    extreme rays of C° are the null vectors of the (d-1)-subsets of D's rows that
+    satisfy ``D z <= 0``: with D's first d rows as a basis (``w = B z``), the null
+    vector of a subset that holds p non-basis rows has p + 1 free coordinates and
+    comes from the cofactors of a p x (p+1) matrix.  So vertices with a few more
+    edges than d are checked with small batched numpy operations instead of one
+    cdd call each (cdd's fixed cost per call, about 0.1 ms, dominated the check).
+
+    Adjacency (no found w with ``T(u) & T(v)`` strictly inside ``T(u) & T(w)``,
+    Fukuda's combinatorial test) only has to be right for speed: a non-edge
+    counted as an edge still lies in T (C stays inside T), a missed edge makes
+    the test fail.  Any doubt (fewer than d or
+    too many edges, an ill-conditioned basis, a subset of uncertain rank, a ray
+    of C° parallel to no tight row) returns False for that vertex, which then
+    goes through cdd; False is never an error here.
+    """
+    d = A.shape[1]
+    ok = np.zeros(us.size, dtype=bool)
+    Tt = tight.T  # (n, m)
+    Tf = Tt.astype(np.float64)
+    common = Tf[us] @ Tf.T  # (len(us), n): the number of rows tight at both
+    common[np.arange(us.size), us] = 0.0
+    iu, v = np.nonzero(common >= d - 1)
+    u = us[iu]
+    dirs = Y[v] - Y[u]
+    dn = np.linalg.norm(dirs, axis=1)
+    keep = dn > eps
+    if not keep.all():
+        return ok  # two found points coincide: leave it to cdd
+    dirs = dirs / dn[:, None]
+    # [u, v] is an edge iff no found w has T(u) & T(v) strictly inside T(u) & T(w) (faces
+    # are ordered by their tight sets; an edge is a minimal face above the vertex): a
+    # combinatorial test on rows packed into 64-bit words
+    words = _pack_rows(Tt)
+    S = words[v] & words[u]  # (pairs, words), sorted by iu (np.nonzero's order)
+    k_cand = np.bincount(iu, minlength=us.size)
+    start = np.concatenate([[0], np.cumsum(k_cand)[:-1]])
+    slot = np.arange(iu.size) - start[iu]
+    K = int(k_cand.max(initial=0))
+    pad = np.zeros((us.size, K, S.shape[1]), dtype=np.uint64)
+    pad[iu, slot] = S
+    outside = np.zeros((us.size, K, K), dtype=bool)  # S_j not inside S_l
+    for q in range(pad.shape[2]):  # a few words; a reduction over them is slower
+        outside |= (pad[:, :, None, q] & ~pad[:, None, :, q]) != 0
+    inside = ~outside
+    strictly = inside & ~np.swapaxes(inside, 1, 2)
+    adj = ~np.any(strictly, axis=2)[iu, slot]
+    iu, dirs = iu[adj], dirs[adj]
+    k_edges = np.bincount(iu, minlength=us.size)
+    first = np.concatenate([[0], np.cumsum(k_edges)[:-1]])
+    k_all = k_edges + R.shape[0]
+    sqrt_eps = np.sqrt(eps)
+    for k in np.unique(k_all):
+        grp = np.flatnonzero(k_all == k)
+        if k < d or math.comb(int(k), d - 1) > _MAX_SUBSETS:
+            continue
+        ke = int(k) - R.shape[0]
+        D = dirs[first[grp][:, None] + np.arange(ke)]  # (g, ke, d)
+        if R.shape[0]:
+            D = np.concatenate([D, np.broadcast_to(R, (grp.size, *R.shape))], axis=1)
+        B = D[:, :d]
+        sv = np.linalg.svd(B, compute_uv=False)
+        good = sv[:, -1] > sqrt_eps * sv[:, 0]
+        grp, D, B = grp[good], D[good], B[good]
+        if grp.size == 0:
+            continue
+        Binv = np.linalg.inv(B)
+        N = np.einsum("gkd,gde->gke", D[:, d:], Binv)  # non-basis rows in w-coordinates
+        # the rows tight at each vertex, zero-padded (a zero row has cosine 0, never ~1)
+        Tg = tight[:, us[grp]].T  # (g, m)
+        t_max = int(Tg.sum(axis=1).max())
+        slot = np.cumsum(Tg, axis=1) - 1
+        At = np.zeros((grp.size, t_max, d))
+        gi, ri = np.nonzero(Tg)
+        At[gi, slot[gi, ri]] = A[ri]
+        passed = np.ones(grp.size, dtype=bool)
+        for nb, free in _subsets(int(k), d):
+            p = nb.shape[1]
+            s_count = nb.shape[0]
+            w = np.zeros((grp.size, s_count, d))
+            if p == 0:
+                w[:, np.arange(s_count), free[:, 0]] = 1.0
+                wn = scale = np.ones((grp.size, s_count))
+            else:
+                # M[g, s] = N[g, nb[s]][:, free[s]], shape (g, s, p, p + 1)
+                M = N[:, nb[:, :, None], free[:, None, :]]
+                cof = np.stack(
+                    [(-1.0) ** j * _det(np.delete(M, j, axis=3)) for j in range(p + 1)], axis=2
+                )
+                w[:, np.arange(s_count)[:, None], free] = cof
+                wn = np.linalg.norm(cof, axis=2)
+                scale = np.maximum(np.abs(M).max(axis=(2, 3)), 1.0) ** p
+            passed &= ~((wn > eps * scale) & (wn <= sqrt_eps * scale)).any(axis=1)
+            z = np.einsum("gde,gse->gsd", Binv, w)
+            zn = np.linalg.norm(z, axis=2)
+            defined = (wn > sqrt_eps * scale) & (zn > 0)
+            z = z / np.where(zn > 0, zn, 1.0)[:, :, None]
+            Dz = np.einsum("gkd,gsd->gsk", D, z)
+            up, down = Dz.max(axis=2) <= eps, Dz.min(axis=2) >= -eps
+            ray = defined & (up | down)
+            z = z * np.where(up, 1.0, -1.0)[:, :, None]  # the sign with D z <= 0
+            cos = np.einsum("gtd,gsd->gst", At, z).max(axis=2, initial=-1.0)
+            passed &= (~ray | (2.0 - 2.0 * cos <= eps)).all(axis=1)
+        ok[grp] = passed
+    return ok
+
+
+@functools.cache
+def _subsets(k: int, d: int) -> tuple[tuple[NDArray[np.intp], NDArray[np.intp]], ...]:
+    """The (d-1)-subsets of k rows (the first d a basis), grouped by the number p of
+    non-basis rows they hold: per p, ``(nb (s, p), free (s, p + 1))`` with ``nb`` the
+    non-basis rows (0-based among them) and ``free`` the basis rows left out."""
+    groups: dict[int, tuple[list[list[int]], list[list[int]]]] = {}
+    for S in itertools.combinations(range(k), d - 1):
+        nb = [r - d for r in S if r >= d]
+        free = [i for i in range(d) if i not in S]
+        g = groups.setdefault(len(nb), ([], []))
+        g[0].append(nb)
+        g[1].append(free)
+    return tuple(
+        (np.array(nb, dtype=np.intp).reshape(len(nb), p), np.array(fr, dtype=np.intp))
+        for p, (nb, fr) in sorted(groups.items())
+    )
+
+
+def _pack_rows(T: NDArray[np.bool_]) -> NDArray[np.uint64]:
+    """Boolean rows (n, m) as bit sets: (n, ceil(m / 64)) unsigned 64-bit words."""
+    packed = np.packbits(T, axis=1)
+    nbytes = -(-packed.shape[1] // 8) * 8
+    out = np.zeros((T.shape[0], nbytes), dtype=np.uint8)
+    out[:, : packed.shape[1]] = packed
+    return out.view(np.uint64)
+
+
+def _det(M: Array) -> Array:
+    """Determinants of a stack of small square matrices (closed form up to 2 x 2)."""
+    n = M.shape[-1]
+    if n == 1:
+        return M[..., 0, 0]
+    if n == 2:
+        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+    return np.linalg.det(M)
 
 
 def _check_rows_valid(

@@ -8,6 +8,8 @@ from types import SimpleNamespace
 import cdd
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 from polycdpr.errors import NumericalError
@@ -244,3 +246,118 @@ def test_polar_shortcut_detects_a_dropped_facet() -> None:
     Z4 = np.zeros((0, 4))
     assert _cdd._facets_complete_by_polar(A, b, E, Y, Z4, Z4, 1e-7)
     assert not _cdd._facets_complete_by_polar(A[1:], b[1:], E, Y, Z4, Z4, 1e-7)
+
+
+# ---- completeness at degenerate vertices, in closed form ----------------------------------
+
+
+def _zonotope_h_and_vertices(
+    seed: int, d: int, k: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit facet rows, offsets and vertices of a random zonotope (oracle: scipy's hull
+    of the 2^k sign points, coplanar simplicial facets merged).  Its vertices are
+    degenerate: most lie on more than d facets."""
+    rng = np.random.default_rng(seed)
+    G = rng.standard_normal((d, k))
+    P = np.array(list(itertools.product([-1.0, 1.0], repeat=k))) @ G.T
+    H = _hull_facets(P)
+    V = P[ConvexHull(P).vertices]
+    return H[:, :-1], H[:, -1], V
+
+
+def _no_cdd(monkeypatch: pytest.MonkeyPatch) -> None:
+    def forbidden(*args: object, **kwargs: object) -> object:
+        raise AssertionError("cdd called although the closed form should decide")
+
+    monkeypatch.setattr(_cdd.cdd, "polyhedron_from_matrix", forbidden)
+
+
+@pytest.mark.parametrize(("seed", "d", "k"), [(0, 3, 5), (1, 4, 6), (2, 5, 6)])
+def test_degenerate_vertices_complete_without_cdd(
+    monkeypatch: pytest.MonkeyPatch, seed: int, d: int, k: int
+) -> None:
+    """The complete vertex list of a zonotope passes the completeness check with no
+    cdd call (every degenerate vertex is decided in closed form)."""
+    A, b, V = _zonotope_h_and_vertices(seed, d, k)
+    counts = (np.abs(b[:, None] - A @ V.T) <= 1e-9).sum(axis=0)
+    assert (counts > d).any()  # the case under test: degenerate vertices exist
+    Zd = np.zeros((0, d))
+    _no_cdd(monkeypatch)
+    _cdd._check_edges_complete(A, b, Zd, V, Zd, Zd, 1e-7)
+
+
+@pytest.mark.parametrize(("seed", "d", "k"), [(0, 3, 5), (1, 4, 6), (2, 5, 6)])
+def test_any_dropped_degenerate_vertex_is_detected(seed: int, d: int, k: int) -> None:
+    """Dropping any one vertex (oracle: scipy's hull) makes the check raise; the closed
+    form at the dropped vertex's neighbours fails over to cdd, which must agree."""
+    A, b, V = _zonotope_h_and_vertices(seed, d, k)
+    Zd = np.zeros((0, d))
+    tight = np.abs(b[:, None] - A @ V.T) <= 1e-9
+    for i in range(V.shape[0]):
+        W = np.delete(V, i, axis=0)
+        with pytest.raises(NumericalError):
+            _cdd._check_edges_complete(A, b, Zd, W, Zd, Zd, 1e-7)
+        # the closed form alone never vouches for a neighbour of the missing vertex
+        # (neighbours by the oracle: the common facets have rank d - 1)
+        T = np.delete(tight, i, axis=1)
+        nbrs = [j for j in range(W.shape[0])
+                if np.linalg.matrix_rank(A[tight[:, i] & T[:, j]]) == d - 1]
+        assert nbrs
+        us = np.array([j for j in nbrs if T[:, j].sum() > d], dtype=np.intp)
+        if us.size:
+            assert not _cdd._degenerate_vertices_complete(A, T, W, Zd, us, 1e-7).any()
+
+
+def test_degenerate_apex_with_rays(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A square cone {|x1| <= x3, |x2| <= x3}: the apex lies on 4 facets in R^3; its
+    edges are the 4 rays.  Complete: passes without cdd; one ray dropped: raises."""
+    A = np.array([[1.0, 0.0, -1.0], [-1.0, 0.0, -1.0], [0.0, 1.0, -1.0], [0.0, -1.0, -1.0]])
+    A /= np.linalg.norm(A, axis=1)[:, None]
+    R = np.array([[1.0, 1.0, 1.0], [1.0, -1.0, 1.0], [-1.0, 1.0, 1.0], [-1.0, -1.0, 1.0]])
+    R /= np.linalg.norm(R, axis=1)[:, None]
+    Y = np.zeros((1, 3))
+    with monkeypatch.context() as m:
+        _no_cdd(m)
+        _cdd._check_edges_complete(A, np.zeros(4), Z3, Y, R, Z3, 1e-7)
+    with pytest.raises(NumericalError):
+        _cdd._check_edges_complete(A, np.zeros(4), Z3, Y, R[1:], Z3, 1e-7)
+
+
+def test_dropped_vertex_of_zonotope_detected_through_h_to_v(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """End to end: cdd (mocked) drops one vertex of a degenerate 4-D zonotope on every
+    attempt; h_to_v raises instead of returning the incomplete list."""
+    A, b, V = _zonotope_h_and_vertices(1, 4, 6)
+    real = cdd.copy_generators
+
+    def drop_one(poly: cdd.Polyhedron) -> object:
+        out = real(poly)
+        arr = np.array(out.array, dtype=float)
+        if arr.shape[0] == V.shape[0] and np.all(arr[:, 0] == 1.0):
+            arr = arr[1:]
+        return SimpleNamespace(array=arr, lin_set=out.lin_set)
+
+    monkeypatch.setattr(_cdd.cdd, "copy_generators", drop_one)
+    with pytest.raises(NumericalError):
+        _cdd.h_to_v(A, b, np.zeros((0, 4)), np.zeros(0))
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), d=st.integers(2, 4), extra=st.integers(1, 3),
+       drop=st.integers(0, 10**6))
+def test_degenerate_h_to_v_complete_and_drops_detected(
+    seed: int, d: int, extra: int, drop: int
+) -> None:
+    """Random zonotopes (degenerate vertices): h_to_v finds exactly scipy's vertices, and
+    the completeness check rejects the list with any one vertex removed."""
+    A, b, V = _zonotope_h_and_vertices(seed, d, d + extra)
+    Y, R, L = _cdd.h_to_v(A, b, np.zeros((0, d)), np.zeros(0))
+    assert R.shape[0] == 0 and L.shape[0] == 0
+    scale = float(np.abs(V).max())
+    assert _same_rows(Y, V, 1e-7 * scale)
+    s = float(np.abs(b).max())
+    Zd = np.zeros((0, d))
+    with pytest.raises(NumericalError):
+        _cdd._check_edges_complete(A, b / s, Zd, np.delete(V / s, drop % V.shape[0], axis=0),
+                                   Zd, Zd, 1e-7)
