@@ -14,6 +14,9 @@ followed by a cProfile breakdown of where the time goes:
    emptiness LP, conditioning, cdd, verification) versus raw cdd on the same
    matrix.
 
+BLAS runs single-threaded here (see below) so that CPU times are not inflated
+by idle worker threads.
+
 This script is not part of the package, so it may import ``cdd`` directly.
 """
 
@@ -22,18 +25,26 @@ from __future__ import annotations
 import argparse
 import cProfile
 import itertools
+import os
 import pstats
 import time
 import timeit
 from collections.abc import Callable
 from pathlib import Path
 
-import cdd
-import numpy as np
-from numpy.typing import NDArray
+# CPU time (process_time) counts every thread: OpenBLAS's workers busy-wait for a while
+# after each BLAS call, and that spin was billed to whichever function ran next (raw cdd
+# ran after ours, and looked 1.5x slower than it is).  One BLAS thread measures each side
+# alone; set before numpy is imported.  (OPENBLAS_NUM_THREADS=... overrides.)
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from polycdpr.sets import HPolytope, Zonotope, _lp, contains
-from polycdpr.sets.zonotope import zonotope_hrep
+import cdd  # noqa: E402  (after the thread settings)
+import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+from polycdpr.sets import HPolytope, Zonotope, _lp, contains  # noqa: E402
+from polycdpr.sets.zonotope import zonotope_hrep  # noqa: E402
 
 Array = NDArray[np.float64]
 
