@@ -200,6 +200,8 @@ class VPolytope(ConvexSet):
                 h = HPolytope(A, b, Aeq, beq)
                 h._empty = False
                 h._bounded = self.is_bounded()
+                # a point of the set for its scales (saves the interior-point LP)
+                h._x0 = self._V.mean(axis=0)
             h._v = self
             self._h = h
         return self._h
