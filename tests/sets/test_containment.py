@@ -553,3 +553,37 @@ def test_special_pairs_witness_and_margin(outer_name: str, inner_name: str) -> N
         assert not in_outer(w)  # type: ignore[operator]
         assert inner.contains_points(w)
         assert not outer.contains_points(w)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    outer_kind=st.sampled_from(KINDS),
+    inner_kind=st.sampled_from(KINDS),
+    seed=st.integers(0, 2**32 - 1),
+    offset=st.floats(0.0, 1.5),
+    unit=st.sampled_from([1e-6, 1.0, 1e6]),
+    centre=st.sampled_from([0.0, 1e3, 1e6]),
+)
+def test_units_and_translation_do_not_change_verdicts(
+    outer_kind: str, inner_kind: str, seed: int, offset: float, unit: float, centre: float
+) -> None:
+    """Random pairs scaled by ``unit`` and moved to ``centre * unit``: the verdict is the
+    brute-force one (scipy's hull) whenever that is clear of the boundary by 1e-5 of
+    the sets' size, and the margin scales with ``unit``."""
+    rng = np.random.default_rng(seed)
+    Go = np.diag(rng.uniform(0.5, 1.5, 3)) if outer_kind == "B" else rng.normal(size=(3, 4))
+    Gi = (
+        np.diag(rng.uniform(0.05, 0.4, 3)) if inner_kind == "B"
+        else 0.3 * rng.normal(size=(3, 3))
+    )
+    co = rng.normal(size=3)
+    ci = co + offset * rng.normal(size=3)
+    want = brute_margin(sign_vertices(co, Go), sign_vertices(ci, Gi))
+    shift = np.full(3, centre)
+    outer = build(outer_kind, unit * (co + shift), unit * Go)
+    inner = build(inner_kind, unit * (ci + shift), unit * Gi)
+    res = contains(outer, inner)
+    if abs(want) > 1e-5:
+        assert res.contained is (want > 0)
+    if not (outer_kind == "V" and inner_kind == "V"):
+        assert res.margin == pytest.approx(unit * want, rel=1e-5, abs=1e-5 * unit)
