@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import BackendDisagreement, InvalidInputError
+from polycdpr.sets import tolerance
 from polycdpr.sets.base import ConvexSet
 
 __all__ = [
@@ -344,7 +345,7 @@ class BackendRegistry:
         if not items:
             raise InvalidInputError(f"no {self.kind} results to cross-check")
         arrays = {name: _as_arrays(res) for name, res in items}
-        band = tol * np.maximum(np.asarray(scale, dtype=np.float64), 1e-300)
+        band = tol * np.maximum(np.asarray(scale, dtype=np.float64), tolerance.TINY)
         batch = any(isinstance(res, BatchFeasibility) for _, res in items)
         ref_name = items[0][0]
         ref_feas, ref_marg = arrays[ref_name]

@@ -144,7 +144,7 @@ def polytope_faces(points: ArrayLike, tol: float | None = None) -> list[Float]:
     hull = ConvexHull(pts)
     eq = hull.equations  # unit normals, offsets; rows of coplanar triangles coincide
     size = max(float(np.abs(pts).max()), tolerance.TINY)
-    thr = max(tolerance.rtol(tol), 1e-9) * size
+    thr = max(tolerance.rtol(tol), tolerance.RTOL) * size
     faces: list[Float] = []
     used = np.zeros(eq.shape[0], dtype=bool)
     for i in range(eq.shape[0]):
@@ -447,7 +447,7 @@ def plot_rts_in_ats(
     norms = np.linalg.norm(A, axis=1)
     unit = A / np.maximum(norms, tolerance.TINY)[:, None]
     # rows with (anti-)parallel normals (the two limits of one cable) share a colour
-    parallel = np.abs(np.abs(unit @ unit.T) - 1.0) <= 1e-9
+    parallel = np.abs(np.abs(unit @ unit.T) - 1.0) <= tolerance.RTOL
     group = np.argmax(parallel, axis=1)
     colour_of = {int(g): i for i, g in enumerate(dict.fromkeys(group.tolist()))}
     for k, (a, beta) in enumerate(zip(A, b, strict=True)):

@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from polycdpr.errors import InvalidInputError
+from polycdpr.sets import tolerance
 from polycdpr.sets.base import ConvexSet
 from polycdpr.sets.tolerance import TINY, lp_rtol, rtol
 
@@ -215,9 +216,6 @@ def _scale(*arrays: Array) -> float:
     return s
 
 
-#: the floating-point resolution of a difference in units of the magnitudes subtracted
-#: (a few ulps): not a tolerance, the floor below which no comparison resolves anything
-_ULPS = 8.0 * float(np.finfo(float).eps)
 
 
 def _row_scale(An: Array, bn: Array, h: Array, x0: Array, t: float) -> float:
@@ -232,7 +230,7 @@ def _row_scale(An: Array, bn: Array, h: Array, x0: Array, t: float) -> float:
     c = An @ x0
     rel = _scale(bn - c, h - c)
     if t > 0:
-        rel += _ULPS * _scale(bn, h) / t
+        rel += tolerance.ROUNDING * _scale(bn, h) / t
     return rel
 
 
@@ -412,7 +410,7 @@ def _v_in_v(outer: VPolytope, inner: VPolytope, tol: float | None) -> Containmen
     # the size of the sets measured from the outer centroid (the frame hull_distance
     # solves in): translation invariant; plus the rounding floor of the coordinates
     c = Vo.mean(axis=0)
-    scale = _scale(X - c, Vo - c) + _ULPS * _scale(X, Vo) / t
+    scale = _scale(X - c, Vo - c) + tolerance.ROUNDING * _scale(X, Vo) / t
     # An inner vertex that is (within rtol) an outer vertex is in the outer set: no
     # LP for it.  Besides saving LPs, this avoids the degenerate LP (optimum 0 at a
     # vertex of the hull) on which Clarabel may stop at "almost solved", e.g. in
@@ -461,7 +459,7 @@ def _box_in_box(outer: Box, inner: Box, tol: float | None) -> ContainmentResult:
     c = 0.5 * (lo_i + hi_i)
     scale = _scale(hi_o - c, lo_o - c, hi_i - c, lo_i - c)
     if t > 0:
-        scale += _ULPS * _scale(hi_o, lo_o, hi_i, lo_i) / t
+        scale += tolerance.ROUNDING * _scale(hi_o, lo_o, hi_i, lo_i) / t
     ok, margin, i = _from_slacks(slack, scale, t)
     if ok:
         return ContainmentResult(True, margin, None, "box-in-box")

@@ -474,9 +474,6 @@ def _unit_or_flag(A: Array, b: Array, *, equality: bool) -> tuple[Array, Array]:
     return An, bn
 
 
-#: the floating-point resolution of ``a·x - b`` in units of ``||x|| + |b|`` (a few ulps):
-#: not a tolerance, the floor below which no comparison can resolve anything
-_ULPS = 8.0 * float(np.finfo(float).eps)
 
 
 def _satisfies(
@@ -499,7 +496,7 @@ def _satisfies(
     Y = X - x0
     thr = rt * np.maximum(np.maximum(np.linalg.norm(Y, axis=1), size), tolerance.TINY)
     if rt > 0:
-        thr = thr + _ULPS * (np.linalg.norm(X, axis=1) + _lp._scale(bn, en))
+        thr = thr + tolerance.ROUNDING * (np.linalg.norm(X, axis=1) + _lp._scale(bn, en))
     ok = np.ones(X.shape[0], dtype=bool)
     if An.shape[0]:
         ok &= (Y @ An.T - b0 <= thr[:, None]).all(axis=1)

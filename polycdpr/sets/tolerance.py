@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError
 
-__all__ = ["LP_RTOL", "RTOL", "TINY", "lp_rtol", "rtol", "scale_of", "threshold"]
+__all__ = ["LP_RTOL", "ROUNDING", "RTOL", "TINY", "lp_rtol", "rtol", "scale_of", "threshold"]
 
 #: default relative tolerance of closed-form and numpy predicates
 RTOL: float = 1e-9
@@ -37,6 +37,12 @@ RTOL: float = 1e-9
 LP_RTOL: float = 1e-7
 #: floor of every scale, so that a tolerance never collapses to zero
 TINY: float = 1e-300
+#: the floating-point resolution of a difference in units of the magnitudes
+#: subtracted (a few ulps): not a tolerance but the floor below which no comparison
+#: resolves anything.  Scales are measured from the set itself (an interior point,
+#: the centre) so that verdicts do not depend on where the origin is; this floor is
+#: added, for ``tol > 0``, where the coordinates themselves are large.
+ROUNDING: float = 8.0 * float(np.finfo(float).eps)
 
 
 def _check(tol: Any, default: float) -> float:

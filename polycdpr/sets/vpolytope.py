@@ -145,7 +145,9 @@ class VPolytope(ConvexSet):
             t = tolerance.lp_rtol(tol)
             thr = t * np.maximum(
                 np.maximum(np.abs(P - c).max(axis=1), size), tolerance.TINY
-            ) + _ULPS * np.maximum(np.abs(P).max(axis=1), float(np.abs(self._V).max()))
+            ) + tolerance.ROUNDING * np.maximum(
+                np.abs(P).max(axis=1), float(np.abs(self._V).max())
+            )
             out = dist <= thr
         return bool(out[0]) if single else out
 
@@ -260,7 +262,8 @@ class VPolytope(ConvexSet):
         # the set's extent, not its distance from the origin; the rounding floor of the
         # coordinates for a set smaller than their ulps
         size = max(
-            float(np.ptp(V, axis=0).max(initial=0.0)), _ULPS * float(np.abs(V).max()) / rt
+            float(np.ptp(V, axis=0).max(initial=0.0)),
+            tolerance.ROUNDING * float(np.abs(V).max()) / rt,
         )
         keep_r = np.ones(R.shape[0], dtype=bool)
         for i in range(R.shape[0]):
@@ -320,9 +323,6 @@ def _extreme_points_bounded(V: Array, k: int) -> NDArray[np.intp] | None:
     return first[np.sort(hull.vertices)]
 
 
-#: the floating-point resolution of coordinates in units of their magnitude (a few ulps):
-#: not a tolerance, the floor below which no comparison resolves anything
-_ULPS = 8.0 * float(np.finfo(float).eps)
 
 
 def _unit(M: Array) -> Array:

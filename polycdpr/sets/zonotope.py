@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from polycdpr.errors import InvalidInputError
 from polycdpr.sets._checks import as_batch_of_matrices, as_matrix, as_points, as_vector
 from polycdpr.sets.base import ConvexSet
-from polycdpr.sets.tolerance import rtol
+from polycdpr.sets.tolerance import ROUNDING, TINY, rtol
 
 if TYPE_CHECKING:
     from polycdpr.sets.hpolytope import HPolytope
@@ -863,16 +863,20 @@ class Zonotope(ConvexSet):
         """Membership of the rows of X through the cached closed-form H-rep.
 
         A point counts as inside when every unit-normal facet row is violated by
-        at most ``tol * max(||x||, ||c||, max half-width)`` (and likewise the
-        equalities), so the verdict does not depend on units.
+        at most ``tol * max(||x - c||, max half-width)`` (and likewise the
+        equalities), plus for ``tol > 0`` the rounding floor of the coordinates
+        (``tolerance.ROUNDING * (||x|| + ||c||)``): magnitudes are measured from the
+        centre, so the verdict depends neither on units nor on where the origin is.
         """
         P, single = as_points("X", X, self.ambient_dim)
         t = rtol(tol)
         A, _, Aeq, _ = self._hrep
         half = self._half_widths
         Y = P - self._center
-        size = max(float(half.max()) if half.size else 0.0, float(np.linalg.norm(self._center)))
-        slack = t * np.maximum(np.linalg.norm(P, axis=1), size)
+        size = max(float(half.max()) if half.size else 0.0, TINY)
+        slack = t * np.maximum(np.linalg.norm(Y, axis=1), size)
+        if t > 0:
+            slack += ROUNDING * (np.linalg.norm(P, axis=1) + float(np.linalg.norm(self._center)))
         ok = np.all(Y @ A.T <= half + slack[:, None], axis=1)
         if Aeq.shape[0]:
             ok &= np.all(np.abs(Y @ Aeq.T) <= slack[:, None], axis=1)
@@ -980,12 +984,21 @@ class Box(Zonotope):
         return float(h[0]) if single else h
 
     def contains_points(self, X: ArrayLike, tol: float | None = None) -> Any:
-        """Bounds check ``lo - s <= x <= hi + s`` with ``s = tol * max(|x|_inf, |lo|, |hi|)``."""
+        """Bounds check ``lo - s <= x <= hi + s``.
+
+        ``s = tol * max(|x - c|_inf, max half-width)`` with ``c`` the centre, plus for
+        ``tol > 0`` the rounding floor ``tolerance.ROUNDING * (|x|_inf + |c|_inf)``:
+        independent of units and of where the origin is.
+        """
         P, single = as_points("X", X, self.ambient_dim)
         t = rtol(tol)
-        size = max(float(np.abs(self._lo).max()), float(np.abs(self._hi).max()))
-        slack = t * np.maximum(np.abs(P).max(axis=1), size)[:, None]
-        ok = np.all((P >= self._lo - slack) & (P <= self._hi + slack), axis=1)
+        c = 0.5 * (self._lo + self._hi)
+        size = max(0.5 * float((self._hi - self._lo).max()), TINY)
+        slack = t * np.maximum(np.abs(P - c).max(axis=1), size)
+        if t > 0:
+            slack += ROUNDING * (np.abs(P).max(axis=1) + float(np.abs(c).max()))
+        s2 = slack[:, None]
+        ok = np.all((P >= self._lo - s2) & (P <= self._hi + s2), axis=1)
         return bool(ok[0]) if single else ok
 
     def project(self, dims: Sequence[int] | ArrayLike) -> Box:

@@ -642,3 +642,27 @@ def test_facet_subsets_index_the_batched_rows() -> None:
         np.testing.assert_allclose(out.normals[f] @ G[:, S], 0.0, atol=1e-12)
     with pytest.raises(InvalidInputError, match="d >= 1"):
         facet_subsets(0, 3)
+
+
+def test_membership_does_not_depend_on_where_the_origin_is() -> None:
+    # peers scale the tolerance with |x|: a box at 1e6 then accepts points 1e-4 outside
+    far = np.full(3, 1e6)
+    box = Box(far - 1.0, far + 1.0)
+    out = far + np.array([1.0 + 1e-6, 0.0, 0.0])
+    assert not box.contains_points(out)
+    assert not Box([-1.0] * 3, [1.0] * 3).contains_points(out - far)
+    assert box.contains_points(box.vertices).all()
+    Zb = Zonotope(far, np.eye(3))
+    assert not Zb.contains_points(out)
+    assert Zb.contains_points(Zb.vertices).all()
+    # a flat zonotope at 1e6 rejects points just off its plane
+    flat = Zonotope(far, np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]))
+    assert flat.contains_points(far + np.array([0.5, 0.5, 0.0]))
+    assert not flat.contains_points(far + np.array([0.5, 0.5, 1e-6]))
+    # a box smaller than the rounding of its coordinates still holds its own corners
+    tiny = Box(far, far + 1e-9)
+    assert tiny.contains_points(tiny.vertices).all()
+    assert not tiny.contains_points(far + np.array([1e-7, 0.0, 0.0]))
+    # tol = 0 is exact
+    assert box.contains_points(far + 1.0, tol=0.0)
+    assert not box.contains_points(np.nextafter(far + 1.0, np.inf), tol=0.0)
