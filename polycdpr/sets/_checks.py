@@ -14,15 +14,82 @@ from numpy.typing import NDArray
 
 from polycdpr.errors import InvalidInputError
 
-__all__ = ["as_batch_of_matrices", "as_finite", "as_matrix", "as_points", "as_vector"]
+__all__ = [
+    "as_batch_of_matrices",
+    "as_finite",
+    "as_matrix",
+    "as_points",
+    "as_real",
+    "as_vector",
+    "check_flag",
+]
+
+# numpy dtype kinds that are real numbers: signed/unsigned integers and floats
+_REAL_KINDS = frozenset("iuf")
+
+
+def _bad_element(arr: NDArray[Any]) -> tuple[bool, object]:
+    """``(True, x)`` for the first element of an object array that is not a real
+    number (None, bool, str, bytes, complex, anything float() refuses)."""
+    for x in arr.flat:
+        if x is None or isinstance(x, (bool, np.bool_, str, bytes, complex, np.complexfloating)):
+            return True, x
+        try:
+            float(x)  # a Fraction or a Decimal is a real number
+        except (TypeError, ValueError):
+            return True, x
+    return False, None
+
+
+def as_real(name: str, value: Any, *, copy: bool = False) -> NDArray[np.float64]:
+    """``value`` as a float array, refusing what is not a real number.
+
+    Booleans, complex numbers, strings and None are refused (numpy would turn
+    ``True`` into 1.0, drop an imaginary part with a warning, parse ``"1.5"`` and
+    turn None into NaN).  Finiteness is not checked (see :func:`as_finite`).
+    ``copy=False`` avoids a copy of a float64 array.
+    """
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a numeric array: {exc}") from None
+    kind = raw.dtype.kind
+    if kind not in _REAL_KINDS:
+        if kind == "O":
+            found, bad = _bad_element(raw)
+            if found:
+                raise InvalidInputError(
+                    f"{name} must be a real numeric array, got "
+                    + ("None" if bad is None and raw.ndim == 0
+                       else f"an entry {bad!r} ({type(bad).__name__})")
+                )
+        else:
+            what = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes",
+                    "M": "datetimes", "m": "timedeltas", "V": "structured data"}
+            raise InvalidInputError(
+                f"{name} must be a real numeric array, got {what.get(kind, raw.dtype.name)} "
+                f"(dtype {raw.dtype})"
+            )
+    try:
+        return np.array(raw, dtype=np.float64, copy=True if copy else None)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a numeric array: {exc}") from None
+
+
+def check_flag(name: str, value: Any) -> bool:
+    """``value`` as a bool, refusing anything but ``True``/``False`` (a string
+    ``"no"`` is truthy, which would silently mean yes)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def as_finite(name: str, value: Any, *, ndim: int | None = None) -> NDArray[np.float64]:
-    """``value`` as a float array with only finite entries (and ``ndim`` dimensions)."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a numeric array: {exc}") from None
+    """``value`` as a float array with only finite entries (and ``ndim`` dimensions).
+
+    Booleans, complex numbers, strings and None are refused (:func:`as_real`).
+    """
+    arr = as_real(name, value, copy=True)
     if ndim is not None and arr.ndim != ndim:
         raise InvalidInputError(
             f"{name} must have {ndim} dimension(s), got shape {arr.shape}"

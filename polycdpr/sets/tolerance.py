@@ -22,6 +22,7 @@ Two defaults exist because two kinds of computation feed the predicates:
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import numpy as np
@@ -48,10 +49,12 @@ ROUNDING: float = 8.0 * float(np.finfo(float).eps)
 def _check(tol: Any, default: float) -> float:
     if tol is None:
         return default
-    try:
-        value = float(tol)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"tol must be a non-negative number or None, got {tol!r}") from None
+    # float() would parse "1e-9" and read True as 1.0: only real numbers are tolerances
+    if isinstance(tol, np.ndarray) and tol.ndim == 0 and tol.dtype.kind in "iuf":
+        tol = tol.item()
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real):
+        raise InvalidInputError(f"tol must be a non-negative number or None, got {tol!r}")
+    value = float(tol)
     if not np.isfinite(value) or value < 0.0:
         raise InvalidInputError(f"tol must be a finite non-negative number, got {tol!r}")
     return value
