@@ -412,6 +412,8 @@ def parse_grid(
                 f"{name}: {text!r} must give {dp} counts like "
                 f"{'x'.join(['50'] * dp)} or lo:hi:n per axis"
             )
+        ns = [_count(c, name, text) for c in counts]
+        _check_total(ns, name, text)
         if bounds is None:
             raise InvalidInputError(
                 f"{name}: the robot has no workspace bounds; give lo:hi:n per axis"
@@ -421,16 +423,16 @@ def parse_grid(
             raise InvalidInputError(f"{name}: bounds must have shape ({dp}, 2), got {bnd.shape}")
         if not np.all(bnd[:, 0] < bnd[:, 1]):
             raise InvalidInputError(f"{name}: bounds must have lo < hi on every axis")
-        for k, c in enumerate(counts):
+        for k, n in enumerate(ns):
             # cell centres: a grid over the frame's box never lands on an exit point
             # at a corner of the frame (a zero-length cable has no Jacobian)
-            n = _count(c, name)
             h = (bnd[k, 1] - bnd[k, 0]) / n
             axes.append(bnd[k, 0] + h * (np.arange(n) + 0.5))
         return axes
     parts = _split(stripped, name)
     if len(parts) != dp:
         raise InvalidInputError(f"{name}: {text!r} has {len(parts)} axes, expected {dp}")
+    spans: list[tuple[float, float, int]] = []
     for part in parts:
         pieces = part.split(":")
         if len(pieces) != 3:
@@ -438,15 +440,32 @@ def parse_grid(
         lo, hi = parse_number(pieces[0], name), parse_number(pieces[1], name)
         if not lo < hi:
             raise InvalidInputError(f"{name}: axis {part!r} must have lo < hi")
-        axes.append(np.linspace(lo, hi, _count(pieces[2], name)))
-    return axes
+        spans.append((lo, hi, _count(pieces[2], name, part)))
+    # before any allocation: a typo of a few digits must not end in a MemoryError
+    _check_total([n for _, _, n in spans], name, text)
+    return [np.linspace(lo, hi, n) for lo, hi, n in spans]
 
 
-def _count(text: str, name: str) -> int:
+#: the most poses a ``--grid`` may give (the limit of ``workspace.grid``)
+MAX_GRID_POSES = 10**8
+
+
+def _check_total(counts: list[int], name: str, text: str) -> None:
+    total = math.prod(counts)
+    if total > MAX_GRID_POSES:
+        raise InvalidInputError(
+            f"{name}: {text!r} gives {total:,} poses, more than {MAX_GRID_POSES:,}: use a "
+            "coarser grid or sweep the workspace as several grids"
+        )
+
+
+def _count(text: str, name: str, item: str) -> int:
     try:
         n = int(text.strip())
     except ValueError:
-        raise InvalidInputError(f"{name}: {text!r} is not a whole number of points") from None
+        raise InvalidInputError(
+            f"{name}: {item!r}: {text.strip()!r} is not a whole number of points"
+        ) from None
     if n < 2:
         raise InvalidInputError(f"{name}: each axis needs at least 2 points, got {n}")
     return n

@@ -98,6 +98,8 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "e_orientation": [*ws, "--grid", "4x4", "--orientation", "0.1"],
         "e_grid": [*ws, "--grid", "5xq"],
         "e_grid_exit_point": [*ws, "--grid", "0:3.5:5,0:2.5:5"],
+        # a few digits too many: was a MemoryError traceback (7 TiB asked of linspace)
+        "e_grid_huge": [*ws, "--grid", "0:1:1000000000000,0:1:2"],
         "e_out_suffix": [*ws, "--grid", "4x4", "--out", str(tmp / "ws.txt")],
         "e_out_dir": [*ws, "--grid", "4x4", "--out", str(tmp / "no" / "dir" / "ws.npz")],
         "e_plot_spatial": ["workspace", "cogiro", "--rts", "0.1", "--limits", "1",
@@ -188,6 +190,7 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_pose_on_exit_point", ["zero length"]),
         ("e_orientation", ["orientation"]),
         ("e_grid", ["--grid"]),
+        ("e_grid_huge", ["--grid", "poses, more than 100,000,000"]),
         ("e_out_suffix", [".npz or .csv"]),
         ("e_out_dir", ["no such folder"]),
         ("e_plot_spatial", ["planar"]),

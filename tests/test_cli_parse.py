@@ -283,3 +283,21 @@ def test_grid_ranges() -> None:
 def test_bad_grids(text: str, bounds: np.ndarray | None, match: str) -> None:
     with pytest.raises(InvalidInputError, match=match):
         parse_grid(text, 2, bounds)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "0:1:1000000000000,0:1:2",  # linspace would ask for 7 TiB: a MemoryError
+        "20000x20000",
+    ],
+)
+def test_too_large_grids_are_refused_before_allocation(text: str) -> None:
+    bounds = np.array([[0, 1.0], [0, 1.0]])
+    with pytest.raises(InvalidInputError, match=r"--grid: .* poses, more than 100,000,000"):
+        parse_grid(text, 2, bounds)
+
+
+def test_grid_count_error_quotes_the_option_text() -> None:
+    with pytest.raises(InvalidInputError, match=r"--grid: '10x': '' is not a whole number"):
+        parse_grid("10x", 2, np.array([[0, 1.0], [0, 1.0]]))
