@@ -22,7 +22,7 @@ from polycdpr.robot.rotations import (
     check_rotation_matrices,
 )
 from polycdpr.sets import tolerance
-from polycdpr.sets._checks import as_finite, as_matrix, as_vector
+from polycdpr.sets._checks import as_finite, as_matrix, as_real, as_vector
 
 __all__ = ["CHUNK", "CableRobot"]
 
@@ -291,10 +291,8 @@ class CableRobot:
         are checked later, block by block, while they are in cache.
         """
         dp = self.dp
-        try:
-            P = np.asarray(position, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError(f"position must be a numeric array: {exc}") from None
+        tolerance.rtol(tol)  # a bad tol is refused even where no check uses it
+        P = as_real("position", position)
         if P.ndim == 1:
             if P.shape[0] != dp:
                 raise InvalidInputError(
@@ -326,10 +324,7 @@ class CableRobot:
         if orientation is None:
             return P, None, single
         if kind == "angle":
-            try:
-                rot = np.asarray(orientation, dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise InvalidInputError(f"orientation must be an angle: {exc}") from None
+            rot = as_real("orientation", orientation, what="an angle or angles (rad)")
             if rot.ndim > 1:
                 raise InvalidInputError(
                     f"orientation must be an angle (scalar) or a batch of angles (N,) for "

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError
 from polycdpr.sets import tolerance
-from polycdpr.sets._checks import as_finite
+from polycdpr.sets._checks import as_finite, as_real, check_flag
 
 __all__ = [
     "as_rotation_matrices",
@@ -114,6 +114,7 @@ def rotation_from_quaternion(q: ArrayLike, *, scalar_first: bool = False) -> NDA
     The closed-form rotation matrix of a unit quaternion (Shoemake, "Animating
     rotation with quaternion curves", SIGGRAPH 1985).
     """
+    check_flag("scalar_first", scalar_first)
     arr = as_finite("q", q)
     single = arr.ndim == 1
     if single:
@@ -181,9 +182,14 @@ def random_rotations(n: int, rng: np.random.Generator | int | None = None) -> ND
     Normalised Gaussian quaternions are uniform on the 3-sphere (Shoemake,
     "Uniform random rotations", Graphics Gems III, 1992).
     """
-    if not isinstance(n, (int, np.integer)) or n < 0:
+    if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0:
         raise InvalidInputError(f"n must be a non-negative integer, got {n!r}")
-    gen = np.random.default_rng(rng)
+    try:
+        gen = np.random.default_rng(rng)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(
+            f"rng must be a numpy Generator, a seed (non-negative int) or None, got {rng!r}: {exc}"
+        ) from None
     q = gen.standard_normal((int(n), 4))
     # a Gaussian draw of exactly zero has probability zero, but never divide by it
     q[np.einsum("ij,ij->i", q, q) == 0.0] = (0.0, 0.0, 0.0, 1.0)
@@ -204,7 +210,12 @@ def check_rotation_matrices(
     The six distinct entries of ``R^T R`` and the triple product
     ``c0 · (c1 × c2)`` (= det R) in closed form, vectorised over the batch.
     """
-    check_rotation_entries(np.ascontiguousarray(R.reshape(-1, 9).T), name, tol, offset)
+    arr = as_real(name, R)  # no copy; a NaN entry fails the check below
+    if arr.shape[-2:] != (3, 3) or arr.ndim not in (2, 3):
+        raise InvalidInputError(
+            f"{name} must be a rotation matrix (3, 3) or a batch (N, 3, 3), got shape {arr.shape}"
+        )
+    check_rotation_entries(np.ascontiguousarray(arr.reshape(-1, 9).T), name, tol, offset)
 
 
 def check_rotation_entries(
@@ -226,7 +237,8 @@ def check_rotation_entries(
     np.maximum(err, np.abs(dot(c0, c1)), out=err)
     np.maximum(err, np.abs(dot(c0, c2)), out=err)
     np.maximum(err, np.abs(dot(c1, c2)), out=err)
-    bad = np.flatnonzero(err > t)
+    # not (err <= t): a NaN entry fails the check instead of slipping through
+    bad = np.flatnonzero(~(err <= t))
     if bad.size:
         i = int(bad[0])
         raise InvalidInputError(
@@ -262,10 +274,7 @@ def as_rotation_matrices(
         mat = np.asarray(orientation.as_matrix(), dtype=float)
         check = False
     else:
-        try:
-            mat = np.asarray(orientation, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError(f"{name} must be a rotation matrix: {exc}") from None
+        mat = as_real(name, orientation, what="a rotation matrix (3, 3) or (N, 3, 3)")
     single = mat.ndim == 2
     if single:
         mat = mat[None]

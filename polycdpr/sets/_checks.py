@@ -41,39 +41,42 @@ def _bad_element(arr: NDArray[Any]) -> tuple[bool, object]:
     return False, None
 
 
-def as_real(name: str, value: Any, *, copy: bool = False) -> NDArray[np.float64]:
+def as_real(
+    name: str, value: Any, *, copy: bool = False, what: str = "a real numeric array"
+) -> NDArray[np.float64]:
     """``value`` as a float array, refusing what is not a real number.
 
     Booleans, complex numbers, strings and None are refused (numpy would turn
     ``True`` into 1.0, drop an imaginary part with a warning, parse ``"1.5"`` and
     turn None into NaN).  Finiteness is not checked (see :func:`as_finite`).
-    ``copy=False`` avoids a copy of a float64 array.
+    ``copy=False`` avoids a copy of a float64 array; ``what`` says in messages
+    what ``value`` should be.
     """
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a numeric array: {exc}") from None
+        raise InvalidInputError(f"{name} must be {what}: {exc}") from None
     kind = raw.dtype.kind
     if kind not in _REAL_KINDS:
         if kind == "O":
             found, bad = _bad_element(raw)
             if found:
                 raise InvalidInputError(
-                    f"{name} must be a real numeric array, got "
+                    f"{name} must be {what}, got "
                     + ("None" if bad is None and raw.ndim == 0
                        else f"an entry {bad!r} ({type(bad).__name__})")
                 )
         else:
-            what = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes",
+            kinds = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes",
                     "M": "datetimes", "m": "timedeltas", "V": "structured data"}
             raise InvalidInputError(
-                f"{name} must be a real numeric array, got {what.get(kind, raw.dtype.name)} "
+                f"{name} must be {what}, got {kinds.get(kind, raw.dtype.name)} "
                 f"(dtype {raw.dtype})"
             )
     try:
         return np.array(raw, dtype=np.float64, copy=True if copy else None)
     except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a numeric array: {exc}") from None
+        raise InvalidInputError(f"{name} must be {what}: {exc}") from None
 
 
 def check_flag(name: str, value: Any) -> bool:
