@@ -24,6 +24,7 @@ __all__ = [
     "Feasibility",
     "Violation",
     "batch_of",
+    "check_robot",
     "check_set",
     "is_set",
     "set_array",
@@ -165,6 +166,18 @@ def check_set(name: str, S: Any, dim: int, what: str, empty: str = "") -> Convex
     return S
 
 
+def check_robot(name: str, robot: Any, needs: Sequence[str] = ("n", "m", "dp")) -> Any:
+    """``robot`` when it has the attributes ``needs`` (a CableRobot does), else an
+    error naming ``name`` (not an AttributeError from deep inside)."""
+    missing = [a for a in needs if not hasattr(robot, a)]
+    if missing:
+        raise InvalidInputError(
+            f"{name} must be a CableRobot (e.g. load_robot('cogiro')), got "
+            f"{type(robot).__name__} (it has no {', '.join(missing)})"
+        )
+    return robot
+
+
 def batch_of(results: Sequence[Feasibility], method: str, width: int | None = None
              ) -> BatchFeasibility:
     """One :class:`BatchFeasibility` from per-pose results.
@@ -232,7 +245,9 @@ class BackendRegistry:
         if not isinstance(name, str) or not name:
             raise InvalidInputError(f"backend name must be a non-empty string, got {name!r}")
         if not callable(function):
-            raise InvalidInputError(f"backend {name!r} must be callable, got {function!r}")
+            raise InvalidInputError(
+                f"function of backend {name!r} must be callable, got {function!r}"
+            )
         if name in self._backends and not replace:
             raise InvalidInputError(
                 f"a {self.kind} backend named {name!r} exists already; pass replace=True"
@@ -317,7 +332,18 @@ class BackendRegistry:
         scale: float | ArrayLike,
     ) -> dict[str, Any]:
         """``call(name)`` for every backend (or ``methods``), then :meth:`cross_check`."""
-        names = self.names() if methods is None else list(methods)
+        if isinstance(methods, (str, bytes)):
+            # list("cable-space") would run backends 'c', 'a', ...
+            raise InvalidInputError(
+                f"methods must be a sequence of {self.kind} backend names, got the string "
+                f"{methods!r} (pass [{methods!r}])"
+            )
+        try:
+            names = self.names() if methods is None else list(methods)
+        except TypeError:
+            raise InvalidInputError(
+                f"methods must be a sequence of {self.kind} backend names, got {methods!r}"
+            ) from None
         if not names:
             raise InvalidInputError(f"methods must name at least one {self.kind} backend")
         for name in names:

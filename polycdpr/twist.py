@@ -45,13 +45,14 @@ from polycdpr._feasibility import (
     Feasibility,
     Violation,
     batch_of,
+    check_robot,
     check_set,
     is_set,
     set_array,
 )
 from polycdpr.errors import InvalidInputError, UnboundedError
 from polycdpr.sets import tolerance
-from polycdpr.sets._checks import as_batch_of_matrices
+from polycdpr.sets._checks import as_batch_of_matrices, check_flag
 from polycdpr.sets.base import ConvexSet
 
 if TYPE_CHECKING:
@@ -754,6 +755,7 @@ def twist_capacity(
     ``h_r > 0`` bound s above by ``d_r / h_r``, rows with ``h_r < 0`` below, rows with
     ``h_r = 0`` need ``d_r >= 0``.
     """
+    check_flag("return_interval", return_interval)
     J3, single, req, lim = _prepare(J, rts, acvs)
     h = _row_support(J3, req, lim, "cable")
     d = np.broadcast_to(lim.d, h.shape)
@@ -847,6 +849,7 @@ def tfw_conditions(robot: Any, rts: ConvexSet, acvs: ConvexSet | None = None) ->
     ``-w_iᵀ`` of J, the TFW is ``l̇_min,i <= -w_iᵀ t_j <= l̇_max,i`` for all i, j
     (eq. (13)), and for a general ACVS ``c_r J t_j <= d_r`` (eq. (10)).
     """
+    check_robot("robot", robot, ("n", "m", "jacobian"))
     n = int(robot.n)
     m = int(robot.m)
     lim = _limits(_default_acvs(robot) if acvs is None else acvs, m)
@@ -876,8 +879,18 @@ def tfw_values(
     ---------
     ``d_r - c_r J(pose) t_j`` as one ``einsum`` over the conditions of each robot.
     """
+    if isinstance(conditions, (str, bytes)) or not isinstance(conditions, Sequence):
+        raise InvalidInputError(
+            f"conditions must be a list of TFWCondition (from tfw_conditions), got "
+            f"{type(conditions).__name__}"
+        )
     if len(conditions) == 0:
         raise InvalidInputError("conditions must not be empty")
+    wrong = [type(c).__name__ for c in conditions if not isinstance(c, TFWCondition)]
+    if wrong:
+        raise InvalidInputError(
+            f"conditions must hold TFWCondition objects (from tfw_conditions), got {wrong[0]}"
+        )
     out: list[Array] = []
     cache: dict[int, Array] = {}
     rows = np.stack([c.row for c in conditions])
