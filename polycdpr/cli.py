@@ -604,6 +604,33 @@ def _workspace_tests(args: argparse.Namespace) -> tuple[bool, bool]:
     return do_twist, do_wrench
 
 
+#: a frame thinner than this fraction of its largest extent along some axis is no
+#: workspace for the ``NXxNY`` grid form (all exit points near one plane, e.g. a ceiling)
+THIN_FRAME = 0.05
+
+
+def _frame_bounds(robot: Any, grid: str) -> Any:
+    """The frame of the exit points, for a ``NXxNY`` grid on a robot without workspace
+    bounds; an error when the frame is flat along an axis (a suspended robot's exit points
+    all near the ceiling): cells over it would sweep the ceiling, not the workspace."""
+    import numpy as np
+
+    bounds = np.asarray(robot.frame_bounds, dtype=float)
+    if ":" in grid:
+        return bounds
+    extent = bounds[:, 1] - bounds[:, 0]
+    thin = np.flatnonzero(extent < THIN_FRAME * extent.max())
+    if thin.size:
+        k = int(thin[0])
+        raise CommandError(
+            f"--grid: robot {robot.name!r} has no workspace_bounds in its file, and its exit "
+            f"points span only [{bounds[k, 0]:g}, {bounds[k, 1]:g}] m along {'xyz'[k]}: a "
+            f"{grid!r} grid over them would not sweep the workspace; give lo:hi:n per axis "
+            f"in m (e.g. --grid=-3:3:13,-2:2:9,1:3:5)"
+        )
+    return bounds
+
+
 def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     import numpy as np
 
@@ -637,7 +664,7 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         raise CommandError("--plot draws planar workspaces only (this robot is spatial)")
     if args.plot and not args.plot.lower().endswith(".png"):
         raise CommandError(f"--plot: {args.plot!r} must end in .png")
-    bounds = r.workspace_bounds if r.workspace_bounds is not None else r.frame_bounds
+    bounds = r.workspace_bounds if r.workspace_bounds is not None else _frame_bounds(r, args.grid)
     axes = parse_grid(args.grid, r.dp, bounds, "--grid")
     orientation = _orientation(r, args.orientation)
     spec = np.array([[a[0], a[-1], a.size] for a in axes])

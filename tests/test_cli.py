@@ -99,6 +99,9 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "e_grid": [*ws, "--grid", "5xq"],
         "e_grid_exit_point": [*ws, "--grid", "0:3.5:5,0:2.5:5"],
         # a few digits too many: was a MemoryError traceback (7 TiB asked of linspace)
+        # cogiro's exit points all lie within 3 cm of its ceiling: 4x4x4 cells over them
+        # swept the ceiling (every pose infeasible, no error)
+        "e_grid_flat_frame": ["workspace", "cogiro", "--rts", "0.1", "--grid", "4x4x4"],
         "e_grid_huge": [*ws, "--grid", "0:1:1000000000000,0:1:2"],
         "e_out_suffix": [*ws, "--grid", "4x4", "--out", str(tmp / "ws.txt")],
         "e_out_dir": [*ws, "--grid", "4x4", "--out", str(tmp / "no" / "dir" / "ws.npz")],
@@ -190,6 +193,8 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_pose_on_exit_point", ["zero length"]),
         ("e_orientation", ["orientation"]),
         ("e_grid", ["--grid"]),
+        ("e_grid_flat_frame", ["--grid", "'cogiro'", "workspace_bounds", "along z",
+                               "lo:hi:n"]),
         ("e_grid_huge", ["--grid", "poses, more than 100,000,000"]),
         ("e_out_suffix", [".npz or .csv"]),
         ("e_out_dir", ["no such folder"]),
