@@ -16,6 +16,7 @@ of Cable-Driven Parallel Robots", CableCon 2017 (twist feasible workspace, Fig. 
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,9 +25,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from polycdpr import twist as _twist
+from polycdpr._feasibility import check_robot
 from polycdpr.errors import InvalidInputError, ZeroLengthCableError
 from polycdpr.sets import tolerance
-from polycdpr.sets._checks import as_finite
+from polycdpr.sets._checks import as_finite, check_flag
 from polycdpr.sets.base import ConvexSet
 
 __all__ = [
@@ -50,6 +52,20 @@ CHUNK_SIZE = 65536
 # --------------------------------------------------------------------------------------
 
 
+def _grid_shape(shape: Any) -> tuple[int, ...]:
+    """``shape`` as a non-empty tuple of positive ints, or an error naming it."""
+    try:
+        items = tuple(shape)
+    except TypeError:
+        raise InvalidInputError(f"shape must be a tuple of positive ints, got {shape!r}") from None
+    if not items or any(
+        isinstance(k, (bool, np.bool_)) or not isinstance(k, numbers.Integral) or k < 1
+        for k in items
+    ):
+        raise InvalidInputError(f"shape must be a non-empty tuple of positive ints, got {shape!r}")
+    return tuple(int(k) for k in items)
+
+
 def grid_edges(shape: Sequence[int]) -> NDArray[np.int64]:
     """The edges ``(E, 2)`` of the grid graph of ``shape`` (C order of the flat indices).
 
@@ -61,9 +77,7 @@ def grid_edges(shape: Sequence[int]) -> NDArray[np.int64]:
     Index arithmetic on ``arange(N).reshape(shape)``: along each axis, the pairs
     ``(idx[..., :-1, ...], idx[..., 1:, ...])``.  No loop over points.
     """
-    shp = tuple(int(s) for s in shape)
-    if any(s < 1 for s in shp):
-        raise InvalidInputError(f"shape must have positive sizes, got {shp}")
+    shp = _grid_shape(shape)
     idx = np.arange(int(np.prod(shp)), dtype=np.int64).reshape(shp)
     parts = []
     for ax in range(len(shp)):
@@ -223,6 +237,8 @@ def grid(
         if count is None:
             raise InvalidInputError("give count or step (points per axis, or their spacing)")
         cn = np.atleast_1d(np.asarray(count))
+        if cn.dtype.kind not in "iuf" or not np.all(np.isfinite(cn)):
+            raise InvalidInputError(f"count must be a positive integer per axis, got {count!r}")
         if cn.ndim != 1 or cn.shape[0] not in (1, dp):
             raise InvalidInputError(f"count must be an int or have length {dp}, got {count!r}")
         cn = np.broadcast_to(cn, (dp,))
@@ -272,6 +288,16 @@ def _per_chunk(method: Any, ps: _Poses, rows: slice, ori: Any) -> Array:
         raise ZeroLengthCableError("poses", exc.pose + int(rows.start or 0), exc.cable) from None
 
 
+def _check_sweep(chunk_size: Any, progress: Any) -> None:
+    """The arguments every sweep shares: ``chunk_size`` a positive int, ``progress``
+    None or a callable."""
+    if isinstance(chunk_size, (bool, np.bool_)) or not isinstance(chunk_size, numbers.Integral) \
+            or chunk_size < 1:
+        raise InvalidInputError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be callable(done, total), got {progress!r}")
+
+
 def _poses(robot: Any, poses: Any) -> _Poses:
     if isinstance(poses, PoseGrid):
         P, ori, g = poses.positions, poses.orientation, poses
@@ -279,6 +305,7 @@ def _poses(robot: Any, poses: Any) -> _Poses:
         P, ori, g = poses[0], poses[1], None
     else:
         P, ori, g = poses, None, None
+    check_robot("robot", robot)
     P = as_finite("poses", P)
     dp = int(robot.dp)
     if P.ndim != 2 or P.shape[1] != dp or P.shape[0] < 1:
@@ -418,11 +445,22 @@ def feasible_components(shape: Sequence[int], feasible: ArrayLike) -> list[NDArr
     """
     import networkx as nx
 
-    shp = tuple(int(x) for x in shape)
-    f = np.asarray(feasible, dtype=bool).reshape(-1)
+    shp = _grid_shape(shape)
+    raw = np.asarray(feasible)
     N = int(np.prod(shp))
-    if f.shape[0] != N:
-        raise InvalidInputError(f"feasible must have {N} entries for a grid {shp}, got {f.shape}")
+    if raw.shape not in ((N,), shp):
+        raise InvalidInputError(
+            f"feasible must have {N} entries, shape ({N},) or {shp}, for a grid {shp}, "
+            f"got shape {raw.shape}"
+        )
+    if raw.dtype.kind != "b" and not (
+        raw.dtype.kind in "iuf" and bool(np.all((raw == 0) | (raw == 1)))
+    ):
+        # a NaN or a margin would otherwise read as True
+        raise InvalidInputError(
+            f"feasible must be a boolean mask (or 0/1 values), got dtype {raw.dtype}"
+        )
+    f = raw.astype(bool).reshape(-1)
     if not f.any():
         return []
     F = f.reshape(shp)
@@ -515,10 +553,7 @@ def twist_feasible_workspace(
     ``min_{i, j} (d_i - c_i·J t_j)`` of the chosen backend (seed paper, eqs. (7),
     (13), (14) and Fig. 6).
     """
-    if int(chunk_size) != chunk_size or chunk_size < 1:
-        raise InvalidInputError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    if progress is not None and not callable(progress):
-        raise InvalidInputError(f"progress must be callable(done, total), got {progress!r}")
+    _check_sweep(chunk_size, progress)
     ps = _poses(robot, poses)
     m, n = int(robot.m), int(robot.n)
     acvs = _twist._default_acvs(robot) if acvs is None else acvs
@@ -681,10 +716,7 @@ def wrench_feasible_workspace(
     is the hyperplane-shifting closed form batched over poses and facets
     (Gouttefarde and Krut 2010; Bouchard et al. 2010).
     """
-    if int(chunk_size) != chunk_size or chunk_size < 1:
-        raise InvalidInputError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    if progress is not None and not callable(progress):
-        raise InvalidInputError(f"progress must be callable(done, total), got {progress!r}")
+    _check_sweep(chunk_size, progress)
     ps = _poses(robot, poses)
     n = int(robot.n)
     N = ps.positions.shape[0]
@@ -697,7 +729,7 @@ def wrench_feasible_workspace(
             raise InvalidInputError(
                 f"external_wrench must have shape ({n},) or ({N}, {n}), got {we_all.shape}"
             )
-    if gravity and getattr(robot, "mass", None) is None:
+    if check_flag("gravity", gravity) and getattr(robot, "mass", None) is None:
         raise InvalidInputError(
             f"gravity=True but robot {getattr(robot, 'name', '')!r} has no mass"
         )
@@ -786,6 +818,7 @@ def feasible_workspace(
     ---------
     The two closed-form sweeps, then a logical and.
     """
+    _check_sweep(chunk_size, progress)
     ps = _poses(robot, poses)
     N = ps.positions.shape[0]
     acvs = _twist._default_acvs(robot) if acvs is None else acvs

@@ -181,7 +181,7 @@ def load_robot(path_or_name: str | PathLike[str]) -> CableRobot:
         names = list_robots()
         if path_or_name not in names:
             raise InvalidInputError(
-                f"{path_or_name!r} is neither a robot file nor a bundled robot "
+                f"path_or_name {path_or_name!r} is neither a robot file nor a bundled robot "
                 f"(bundled: {', '.join(names)})"
             )
         text = _bundled_dir().joinpath(f"{path_or_name}.toml").read_text(encoding="utf-8")
