@@ -214,8 +214,6 @@ def _violation_text(v: Any) -> str:
 
 
 def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
-    import numpy as np
-
     from polycdpr import twist
     from polycdpr.cli_parse import parse_pose
 
@@ -230,14 +228,7 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
                                                      tol=args.tol)}
     res = next(iter(results.values()))
     mrcv = twist.max_required_cable_velocity(J, rts)
-    pose = ", ".join(f"{v:g}" for v in position)
-    out.write(f"robot:  {r.name} ({r.motion_pattern}, {r.m} cables) at ({pose})")
-    if orientation is None:
-        out.write("\n")
-    else:
-        text = np.array2string(np.asarray(orientation), precision=6, separator=", ",
-                               max_line_width=10**6)
-        out.write(f", orientation {' '.join(text.split())}\n")
+    out.write(f"robot:  {_pose_text(r, position, orientation)}\n")
     out.write(f"RTS:    {_describe_set(rts)}\nACVS:   {_describe_set(acvs)}\n")
     out.write("MRCV:   " + ", ".join(f"cable {i + 1}: {v:.6g}" for i, v in enumerate(mrcv))
               + " m/s\n")
@@ -430,12 +421,17 @@ def _one_pose(robot: Any, pose: str, orientation: str | None) -> tuple[Any, Any]
 def _pose_text(robot: Any, position: Any, orientation: Any) -> str:
     import numpy as np
 
-    text = ", ".join(f"{v:g}" for v in position)
+    text = ", ".join(f"{v + 0.0:g}" for v in position)
     out = f"{robot.name} ({robot.motion_pattern}, {robot.m} cables) at ({text})"
     if orientation is None:
         return out
-    # + 0.0 turns -0 into 0
-    ori = np.array2string(np.asarray(orientation) + 0.0, precision=6, separator=", ",
+    if np.ndim(orientation) == 0:
+        # + 0.0 turns -0 into 0
+        return out + f", orientation {float(orientation) + 0.0:g} rad"
+    # a rotation matrix: entries in [-1, 1], so rounding drops cos(pi/2) = 6e-17
+    ori = np.array2string(np.round(np.asarray(orientation, dtype=float), 12) + 0.0,
+                          separator=", ",
+                          formatter={"float_kind": lambda x: f"{x:.6g}"},
                           max_line_width=10**6)
     return out + f", orientation {' '.join(ori.split())}"
 

@@ -56,6 +56,7 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
                           "--pose", "1.75,0.5", "--limits", "1.3"],
         "check_spatial": ["check", "cogiro", "--pose", "0,0,1,0,0,0.1", "--rts", "0.01",
                           "--limits", "1"],
+        "check_angle": ["check", "kntu-planar", "--pose", "0,0,0.1", "--rts", "0.1"],
         "ws_npz": [*ws, "--grid", "30x20", "--out", str(tmp / "ws.npz"),
                    "--plot", str(tmp / "ws.png")],
         "ws_csv": [*ws, "--grid", "0.5:3:6,0.2:1:5", "--out", str(tmp / "ws.csv"),
@@ -298,6 +299,11 @@ def test_check_cross_check_and_methods(runs) -> None:  # type: ignore[no-untyped
     assert hexa.returncode == 0 and "VPolytope" in hexa.stdout
     spatial = r["check_spatial"]
     assert spatial.returncode == 0, spatial.stderr
+    # the orientation as 'wrench' prints it: no '-0.' entries (R[2, 0] = -sin(pitch) = -0)
+    assert "orientation [[0.995004, -0.0998334, 0], [0.0998334, 0.995004, 0], " \
+        "[0, 0, 1]]\n" in spatial.stdout, spatial.stdout
+    angle = r["check_angle"]
+    assert "at (0, 0), orientation 0.1 rad\n" in angle.stdout, angle.stdout
     assert "box [-1, 1]^8" in spatial.stdout
 
 
