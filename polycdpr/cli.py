@@ -151,6 +151,22 @@ def _orientation(robot: Any, text: str | None) -> Any:
     return parse_pose(f"{zeros},{text}", robot.dp, kind, "--orientation")[1]
 
 
+def _check_method(registry: Any, name: str, option: str) -> None:
+    """An unknown backend name is an error naming the option, the choices and the
+    nearest name (a typo such as 'cable-spase')."""
+    import difflib
+
+    names = registry.names()
+    if name in names:
+        return
+    near = difflib.get_close_matches(name, names, n=1)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    raise CommandError(
+        f"{option}: {name!r} is not a {registry.kind} feasibility backend (choose from "
+        f"{', '.join(names)}){hint}"
+    )
+
+
 # --------------------------------------------------------------------------- robots, show
 
 
@@ -217,6 +233,8 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
     from polycdpr import twist
     from polycdpr.cli_parse import parse_pose
 
+    if not args.cross_check:
+        _check_method(twist.BACKENDS, args.method, "--method")
     r = _robot(args.robot)
     position, orientation = parse_pose(args.pose, r.dp, r.pattern.orientation, "--pose")
     rts, acvs = _sets(r, args)
@@ -439,7 +457,8 @@ def _pose_text(robot: Any, position: Any, orientation: Any) -> str:
 def _cmd_wrench(args: argparse.Namespace, out: TextIO) -> int:
     from polycdpr import wrench
 
-    wrench.BACKENDS.get(args.method)
+    if not args.cross_check:
+        _check_method(wrench.BACKENDS, args.method, "--method")
     r = _robot(args.robot)
     position, orientation = _one_pose(r, args.pose, args.orientation)
     rws, tensions = _wrench_sets(r, args)
@@ -637,9 +656,9 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     t_method = args.method or "cable-space"
     w_method = args.wrench_method or "wrench-space"
     if do_twist:
-        twist.BACKENDS.get(t_method)
+        _check_method(twist.BACKENDS, t_method, "--method")
     if do_wrench:
-        wrench.BACKENDS.get(w_method)
+        _check_method(wrench.BACKENDS, w_method, "--wrench-method")
     r = _robot(args.robot)
     rts: Any = None
     acvs: Any = None
