@@ -61,6 +61,10 @@ HRep = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
 #: largest number of non-degenerate axes for which ``Box.vertices`` lists its 2^d corners
 MAX_BOX_VERTEX_DIM = 16
+#: largest number of generator subsets C(k, d-1) enumerated for facets and vertices
+#: (each subset is a row of d floats in several intermediates: 10^6 of them in R^10
+#: take about 80 MB per array; more would end in a MemoryError)
+MAX_ZONOTOPE_SUBSETS = 10**6
 
 
 # ---- index tables (cached: the same shapes recur for every pose) -----------
@@ -76,6 +80,14 @@ def _combinations(k: int, r: int) -> NDArray[np.intp]:
     """All r-subsets of range(k) as rows of a (C(k, r), r) index array."""
     if r == 0:
         return _readonly(np.zeros((1, 0), dtype=np.intp))
+    count = math.comb(k, r)
+    if count > MAX_ZONOTOPE_SUBSETS:
+        raise InvalidInputError(
+            f"generators: {k} generators give C({k}, {r}) = {count:,} subsets of {r} "
+            f"(the facets of a zonotope in R^{r + 1}), more than MAX_ZONOTOPE_SUBSETS = "
+            f"{MAX_ZONOTOPE_SUBSETS:,}; reduce the generators (e.g. merge parallel ones, "
+            "reduce_generators) or use the support function, which needs no facets"
+        )
     flat = np.fromiter(
         itertools.chain.from_iterable(itertools.combinations(range(k), r)),
         dtype=np.intp,
