@@ -308,7 +308,8 @@ def _poses(robot: Any, poses: Any) -> _Poses:
     check_robot("robot", robot)
     P = as_finite("poses", P)
     dp = int(robot.dp)
-    if P.ndim != 2 or P.shape[1] != dp or P.shape[0] < 1:
+    # 0 poses is an empty sweep (empty results), like an empty batch of matrices
+    if P.ndim != 2 or P.shape[1] != dp:
         raise InvalidInputError(
             f"poses must be a PoseGrid, positions (N, {dp}) or a tuple (positions, "
             f"orientation); got positions of shape {P.shape}"
