@@ -45,6 +45,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -169,15 +170,21 @@ def set_from_mapping(data: dict[str, Any], name: str = "set") -> Any:
         except (TypeError, ValueError):
             raise InvalidInputError(f"{name}: {key} is not a numeric array") from None
 
-    if kind == "H":
-        if "Aeq" in data:
-            return HPolytope(arr("A"), arr("b"), arr("Aeq"), arr("beq"))
-        return HPolytope(arr("A"), arr("b"))
-    if kind == "V":
-        return VPolytope(arr("vertices"))
-    if kind == "Z":
-        return Zonotope(arr("center"), arr("generators"))
-    return Box(arr("lo"), arr("hi"))
+    try:
+        if kind == "H":
+            if "Aeq" in data:
+                return HPolytope(arr("A"), arr("b"), arr("Aeq"), arr("beq"))
+            return HPolytope(arr("A"), arr("b"))
+        if kind == "V":
+            return VPolytope(arr("vertices"))
+        if kind == "Z":
+            return Zonotope(arr("center"), arr("generators"))
+        return Box(arr("lo"), arr("hi"))
+    except InvalidInputError as exc:
+        if str(exc).startswith(name):
+            raise
+        # the set's own message names its argument ('b'), not the option or the file
+        raise InvalidInputError(f"{name}: {exc}") from None
 
 
 def load_set_file(path: str | Path, name: str = "set") -> Any:
@@ -200,6 +207,9 @@ def load_set_file(path: str | Path, name: str = "set") -> Any:
                 import tomli as tomllib
             data = tomllib.loads(p.read_text(encoding="utf-8"))
         else:
+            if not zipfile.is_zipfile(p):
+                # np.load would read it as a pickle and say so
+                raise InvalidInputError(f"{name}: {str(p)!r} is not a .npz archive")
             with np.load(p, allow_pickle=False) as npz:
                 data = {k: npz[k] for k in npz.files}
     except (ValueError, OSError) as exc:

@@ -301,3 +301,13 @@ def test_too_large_grids_are_refused_before_allocation(text: str) -> None:
 def test_grid_count_error_quotes_the_option_text() -> None:
     with pytest.raises(InvalidInputError, match=r"--grid: '10x': '' is not a whole number"):
         parse_grid("10x", 2, np.array([[0, 1.0], [0, 1.0]]))
+
+
+def test_set_file_content_errors_name_the_option_and_the_file(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    (tmp_path / "short_b.json").write_text(json.dumps({"A": [[1.0, 0.0], [0.0, 1.0]],
+                                                        "b": [1.0]}))
+    (tmp_path / "flat.npz").write_text("not an archive")
+    with pytest.raises(InvalidInputError, match=r"^--rts \(short_b.json\): .*\bb\b.*length"):
+        parse_set(str(tmp_path / "short_b.json"), 2, "--rts")
+    with pytest.raises(InvalidInputError, match=r"^--rts: .*flat.npz' is not a .npz archive$"):
+        parse_set(str(tmp_path / "flat.npz"), 2, "--rts")
