@@ -28,6 +28,7 @@ subcommand is one more pair, listed in :data:`SUBCOMMANDS`.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -823,9 +824,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(list(argv) if argv is not None else None)
         if args.command is None:
             _fail("a command is required (see 'polycdpr --help')")
-        return int(args.func(args, sys.stdout))
+        status = int(args.func(args, sys.stdout))
+        sys.stdout.flush()  # a closed pipe is then reported here, not at interpreter exit
+        return status
     except SystemExit as exc:  # --help, --version, and _fail
         return int(exc.code) if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    except BrokenPipeError:
+        # the reader left ('| head'): stop quietly, as cat and grep do; the interpreter's
+        # last flush must not find the closed pipe again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE
     except (PolycdprError, OSError) as exc:
         sys.stderr.write(f"polycdpr: error: {_error_text(exc)}\n")
         return 2

@@ -619,3 +619,14 @@ def test_workspace_combined(runs) -> None:  # type: ignore[no-untyped-def]
     np.testing.assert_array_equal(rows[:, 2] == 1, want.feasible)
     np.testing.assert_array_equal(rows[:, 8] == 1, ww)
     assert "wrench margin: min " in q.stdout and "(tension margin, N)" in q.stdout
+
+
+def test_a_closed_pipe_ends_the_output_quietly() -> None:
+    # 'polycdpr show cogiro | head -1': the reader is gone before the first write
+    p = subprocess.Popen([sys.executable, "-m", "polycdpr", "show", "cogiro"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=60) == 141
+    assert err == "", err
