@@ -90,7 +90,7 @@ def _describe_set(S: Any) -> str:
     from polycdpr.sets import Box
 
     if isinstance(S, Box):
-        lo, hi = np.asarray(S.lo), np.asarray(S.hi)
+        lo, hi = np.asarray(S.lo) + 0.0, np.asarray(S.hi) + 0.0  # + 0.0: no "-0"
         if lo.size > 1 and np.all(lo == lo[0]) and np.all(hi == hi[0]):
             return f"box [{lo[0]:g}, {hi[0]:g}]^{lo.size}"
         return "box " + " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(lo, hi, strict=True))
@@ -253,7 +253,7 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
               + " m/s\n")
     for name, rr in results.items():
         verdict = "twist feasible" if rr else "NOT twist feasible"
-        out.write(f"{name:12s} {verdict}, margin {rr.margin:.6g} m/s\n")
+        out.write(f"{name:12s} {verdict}, margin {rr.margin + 0.0:.6g} m/s\n")
     if args.cross_check:
         out.write(f"cross-check: {len(results)} backends agree\n")
     shown = res.violations[:MAX_VIOLATIONS]
@@ -328,7 +328,7 @@ def _describe_rws(S: Any, robot: Any) -> str:
 
     nf, nm = _wrench_layout(robot)
     if isinstance(S, Box) and nm > 0:
-        lo, hi = np.asarray(S.lo), np.asarray(S.hi)
+        lo, hi = np.asarray(S.lo) + 0.0, np.asarray(S.hi) + 0.0
         groups = [(lo[:nf], hi[:nf], "forces, N"), (lo[nf:], hi[nf:], "moments, N·m")]
         if all(np.all(a == a[0]) and np.all(b == b[0]) for a, b, _ in groups):
             return " x ".join(f"[{a[0]:g}, {b[0]:g}]^{a.size} ({what})" for a, b, what in groups)
@@ -479,12 +479,12 @@ def _cmd_wrench(args: argparse.Namespace, out: TextIO) -> int:
         out.write("external: none\n")
     else:
         out.write(f"external: weight of {r.mass:g} kg, w_e = {_wrench_text(we)}\n")
-    out.write(f"capacity margin: {cap:.6g} ({units})\n")
+    out.write(f"capacity margin: {cap + 0.0:.6g} ({units})\n")
     for name, rr in results.items():
         verdict = "wrench feasible" if rr else "NOT wrench feasible"
         kind = {"wrench-space": "capacity margin", "tension-space": "N, tension margin"}
         tag = f" ({kind[name]})" if name in kind else ""
-        out.write(f"{name:13s} {verdict}, margin {rr.margin:.6g}{tag}\n")
+        out.write(f"{name:13s} {verdict}, margin {rr.margin + 0.0:.6g}{tag}\n")
     if args.cross_check:
         out.write(f"cross-check: {len(results)} backends agree\n")
     name, res = next(iter(results.items()))
@@ -728,7 +728,7 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         wm = ws.metrics["wrench_margin"] if do_twist else ws.margin
         unit = {"wrench-space": f"capacity margin, {_margin_units(r)}",
                 "tension-space": "tension margin, N"}.get(w_method, f"{w_method} margin")
-        out.write(f"wrench margin: min {wm.min():.6g}, max {wm.max():.6g} ({unit})\n")
+        out.write(f"wrench margin: min {wm.min() + 0.0:.6g}, max {wm.max() + 0.0:.6g} ({unit})\n")
     if do_twist:
         out.write("max MRCV: " + ", ".join(f"cable {i + 1}: {v:.6g}"
                                            for i, v in enumerate(ws.mrcv.max(axis=0)))

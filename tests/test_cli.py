@@ -57,6 +57,9 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "check_spatial": ["check", "cogiro", "--pose", "0,0,1,0,0,0.1", "--rts", "0.01",
                           "--limits", "1"],
         "check_angle": ["check", "kntu-planar", "--pose", "0,0,0.1", "--rts", "0.1"],
+        "check_zero_limits": [*chk, "--pose", "1.75,0.5", "--limits", "0"],
+        "wr_zero": ["wrench", "paper-planar", "--pose", "1.75,0.5", "--rws", "0",
+                    "--tensions", "0:0"],
         "ws_npz": [*ws, "--grid", "30x20", "--out", str(tmp / "ws.npz"),
                    "--plot", str(tmp / "ws.png")],
         "ws_csv": [*ws, "--grid", "0.5:3:6,0.2:1:5", "--out", str(tmp / "ws.csv"),
@@ -630,3 +633,15 @@ def test_a_closed_pipe_ends_the_output_quietly() -> None:
     err = p.stderr.read().decode()
     assert p.wait(timeout=60) == 141
     assert err == "", err
+
+
+def test_no_negative_zero_is_printed(runs) -> None:  # type: ignore[no-untyped-def]
+    r = runs[1]
+    zero = r["check_zero_limits"]
+    assert zero.returncode == 1 and "ACVS:   box [0, 0]^3\n" in zero.stdout, zero.stdout
+    wr = r["wr_zero"]
+    assert "RWS:      box [0, 0]^2 (N)\n" in wr.stdout, wr.stdout
+    assert "capacity margin: 0 (N)\n" in wr.stdout, wr.stdout
+    assert "wrench-space  wrench feasible, margin 0 " in wr.stdout, wr.stdout
+    for out in (zero.stdout, wr.stdout):
+        assert "-0 " not in out and "-0," not in out and "-0]" not in out, out
