@@ -50,9 +50,9 @@ from polycdpr._feasibility import (
     is_set,
     set_array,
 )
-from polycdpr.errors import InvalidInputError, UnboundedError
+from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
 from polycdpr.sets import tolerance
-from polycdpr.sets._checks import as_batch_of_matrices, check_flag
+from polycdpr.sets._checks import as_batch_of_matrices, check_flag, check_overflow
 from polycdpr.sets.base import ConvexSet
 
 if TYPE_CHECKING:
@@ -295,10 +295,27 @@ def _row_support(J3: Array, req: _Required, lim: _Limits, order: str) -> Array:
     return (np.matmul(lim.C, J3) @ req.T.T).max(axis=-1)
 
 
+def _overflow_check(scale: Array) -> Array:
+    """``scale`` (N,) when finite; else the products ``J t`` overflowed float64.
+
+    Finite J and RTS can give ``inf`` (or ``inf - inf = NaN``) cable velocities; the
+    verdict ``-inf >= -inf`` would then read as feasible.  One pass over (N,) values.
+    """
+    if not np.isfinite(scale).all():
+        k = int(np.flatnonzero(~np.isfinite(scale))[0])
+        raise NumericalError(
+            f"J and rts: the required cable velocities overflow float64 at pose {k} "
+            "(|J t| beyond 1.8e308); rescale the units"
+        )
+    return scale
+
+
 def _scale(support: Array, lim: _Limits) -> Array:
     """The magnitude of the compared quantities at each pose (for the tolerance)."""
     dmax = float(np.abs(lim.d).max(initial=0.0))
-    return np.maximum(np.abs(support).max(axis=-1, initial=0.0), max(dmax, tolerance.TINY))
+    return _overflow_check(
+        np.maximum(np.abs(support).max(axis=-1, initial=0.0), max(dmax, tolerance.TINY))
+    )
 
 
 def _batch_result(
@@ -345,7 +362,7 @@ def _box_batch(lo_v: Array | None, hi_v: Array | None, lim: _Limits, rt: float, 
         mrcv = np.maximum(-lo_v, hi_v)
     # max |support| over the rows is the largest MRCV (lo_v <= hi_v)
     dmax = float(np.abs(lim.d).max(initial=0.0))
-    thr = rt * np.maximum(_rowwise(np.maximum, mrcv), max(dmax, tolerance.TINY))
+    thr = rt * _overflow_check(np.maximum(_rowwise(np.maximum, mrcv), max(dmax, tolerance.TINY)))
     if np.array_equal(lo, -hi):
         # symmetric limits: min(hi - hi_v, lo_v - lo) = hi - max(hi_v, -lo_v) = hi - MRCV
         slack = hi - mrcv
@@ -700,6 +717,7 @@ def required_cable_velocity_range(J: ArrayLike, rts: ConvexSet) -> tuple[Array, 
     """
     J3, single = _jacobian(J)
     lo, hi = _cable_range(J3, _required(rts, J3.shape[2]))
+    check_overflow("the required cable velocities J·rts", lo, hi)
     return (lo[0], hi[0]) if single else (lo, hi)
 
 

@@ -72,7 +72,7 @@ from polycdpr._feasibility import (
 )
 from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
 from polycdpr.sets import tolerance
-from polycdpr.sets._checks import as_batch_of_matrices, as_finite
+from polycdpr.sets._checks import as_batch_of_matrices, as_finite, check_overflow
 from polycdpr.sets.base import ConvexSet
 from polycdpr.sets.zonotope import facet_subsets, zonotope_facets_batched, zonotope_hrep
 
@@ -133,7 +133,12 @@ class AWSFacets:
 
 def _zonotope_facets(c: Array, G: Array, tol: float | None) -> AWSFacets:
     """:class:`AWSFacets` of the zonotopes ``c_k + G_k u`` (c (N, d), G (N, d, k))."""
-    fac = zonotope_facets_batched(G, tol)
+    try:
+        fac = zonotope_facets_batched(G, tol)
+    except InvalidInputError:
+        # G = W G_T from finite W and tensions: a non-finite entry is an overflow
+        check_overflow("the available wrench set W·T (W times the tensions)", c, G)
+        raise
     return AWSFacets(
         fac.normals, fac.half_widths, c, fac.valid, fac.full_rank,
         facet_subsets(G.shape[1], G.shape[2]),
@@ -442,6 +447,11 @@ def _wrench_space(
     if ten.G is None:
         return _wrench_space_general(W3, single, req, ten, we, tol)
     slack, margin, scale, full, reduced = _wrench_space_batch(W3, req, ten, we, rt)
+    # finite inputs whose products overflow give an infinite scale (the band would
+    # then accept anything) or a NaN margin: one pass over (N,) values each
+    check_overflow("the wrenches compared (W, rws, tensions, external_wrench)", scale)
+    if np.isnan(margin).any():
+        check_overflow("the wrench-space margin", margin)
     thr = rt * scale
     feasible = margin >= -thr
     if not single:
@@ -581,6 +591,7 @@ def _tension_space(
     results: list[Feasibility] = []
     for k, Wk in enumerate(W3):
         targets = -(V + we[k])
+        check_overflow("the required wrenches rws + external_wrench", targets)
         s, tau, per, resid = _tension_lp(Wk, targets, ten, rt)
         thr = rt * max(ten.magnitude(), tolerance.TINY)
         feas[k], marg[k] = s >= -thr, s

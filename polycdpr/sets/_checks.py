@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from polycdpr.errors import InvalidInputError
+from polycdpr.errors import InvalidInputError, NumericalError
 
 __all__ = [
     "as_batch_of_matrices",
@@ -22,6 +22,7 @@ __all__ = [
     "as_real",
     "as_vector",
     "check_flag",
+    "check_overflow",
 ]
 
 # numpy dtype kinds that are real numbers: signed/unsigned integers and floats
@@ -77,6 +78,16 @@ def as_real(
         return np.array(raw, dtype=np.float64, copy=True if copy else None)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"{name} must be {what}: {exc}") from None
+
+
+def check_overflow(what: str, *arrays: NDArray[np.float64]) -> None:
+    """Raise :class:`~polycdpr.errors.NumericalError` when a product of finite inputs
+    (``what``, e.g. "the image M Z") came out non-finite: float64 overflowed."""
+    for arr in arrays:
+        if not np.isfinite(arr).all():
+            raise NumericalError(
+                f"{what} overflows float64 (entries beyond 1.8e308); rescale the units"
+            )
 
 
 def check_flag(name: str, value: Any) -> bool:

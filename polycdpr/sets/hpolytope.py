@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
 from polycdpr.sets import _cdd, _lp, tolerance
-from polycdpr.sets._checks import as_finite, as_matrix, as_points, as_vector
+from polycdpr.sets._checks import as_finite, as_matrix, as_points, as_vector, check_overflow
 from polycdpr.sets.base import ConvexSet
 
 if TYPE_CHECKING:
@@ -289,7 +289,9 @@ class HPolytope(ConvexSet):
         Mm = as_matrix("M", M, rows=self.ambient_dim)
         if Mm.shape[1] == 0:
             raise InvalidInputError("M must have at least one column")
-        return HPolytope(self._A @ Mm, self._b, self._Aeq @ Mm, self._beq)
+        A, Aeq = self._A @ Mm, self._Aeq @ Mm
+        check_overflow("the preimage rows A M of the H-polytope", A, Aeq)
+        return HPolytope(A, self._b, Aeq, self._beq)
 
     def __and__(self, other: object) -> HPolytope:
         """Intersection: the constraints of both sets stacked."""

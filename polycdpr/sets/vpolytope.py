@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError
 from polycdpr.sets import _cdd, _lp, tolerance
-from polycdpr.sets._checks import as_matrix, as_points
+from polycdpr.sets._checks import as_matrix, as_points, check_overflow
 from polycdpr.sets.base import ConvexSet
 
 if TYPE_CHECKING:
@@ -211,7 +211,9 @@ class VPolytope(ConvexSet):
     def linear_map(self, M: ArrayLike) -> VPolytope:
         """The image ``{M x}`` for M (p, d): every row mapped (exact for any M)."""
         Mm = self._check_map(M)
-        return VPolytope(self._V @ Mm.T, self._R @ Mm.T, self._L @ Mm.T)
+        V, R, L = self._V @ Mm.T, self._R @ Mm.T, self._L @ Mm.T
+        check_overflow("the image of the V-polytope by M", V, R, L)
+        return VPolytope(V, R, L)
 
     def preimage(self, M: ArrayLike) -> HPolytope:
         """``{x : M x in S}`` through the H-representation."""

@@ -37,7 +37,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError
-from polycdpr.sets._checks import as_batch_of_matrices, as_matrix, as_points, as_vector
+from polycdpr.sets._checks import (
+    as_batch_of_matrices,
+    as_matrix,
+    as_points,
+    as_vector,
+    check_overflow,
+)
 from polycdpr.sets.base import ConvexSet
 from polycdpr.sets.tolerance import ROUNDING, TINY, rtol
 
@@ -899,7 +905,9 @@ class Zonotope(ConvexSet):
     def linear_map(self, M: ArrayLike) -> Zonotope:
         """The image ``M Z = Zonotope(M c, M G)`` (exact, any M of shape (p, d))."""
         Mm = self._check_map(M)
-        return Zonotope(Mm @ self._center, Mm @ self._generators)
+        c, G = Mm @ self._center, Mm @ self._generators
+        check_overflow("the image M Z of the zonotope by M", c, G)
+        return Zonotope(c, G)
 
     def project(self, dims: Sequence[int] | ArrayLike) -> Zonotope:
         """The coordinate projection onto ``dims``: ``Zonotope(c[dims], G[dims])``."""
@@ -931,11 +939,12 @@ class Box(Zonotope):
             raise InvalidInputError(
                 f"lo must not exceed hi: lo[{i}] = {low[i]!r} > hi[{i}] = {high[i]!r}"
             )
-        radius = (high - low) / 2.0
+        # halves first: (hi - lo) / 2 overflows for bounds beyond ±0.9e308
+        radius = high / 2.0 - low / 2.0
         axes = np.nonzero(radius > 0.0)[0]
         G = np.zeros((low.size, axes.size))
         G[axes, np.arange(axes.size)] = radius[axes]
-        super().__init__((low + high) / 2.0, G)
+        super().__init__(low / 2.0 + high / 2.0, G)
         self._lo = _readonly(low)
         self._hi = _readonly(high)
 
@@ -1004,8 +1013,8 @@ class Box(Zonotope):
         """
         P, single = as_points("X", X, self.ambient_dim)
         t = rtol(tol)
-        c = 0.5 * (self._lo + self._hi)
-        size = max(0.5 * float((self._hi - self._lo).max()), TINY)
+        c = self._center  # lo/2 + hi/2: no overflow for bounds near ±1.8e308
+        size = max(float((self._hi / 2.0 - self._lo / 2.0).max()), TINY)
         slack = t * np.maximum(np.abs(P - c).max(axis=1), size)
         if t > 0:
             slack += ROUNDING * (np.abs(P).max(axis=1) + float(np.abs(c).max()))
