@@ -114,6 +114,19 @@ def _sets(robot: Any, args: argparse.Namespace) -> tuple[Any, Any]:
     return rts, acvs
 
 
+def _tol(text: str) -> float:
+    """``--tol``: a finite number >= 0 (argparse reports the error with the option name)."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
 def _add_set_options(p: argparse.ArgumentParser, rts_required: bool = True) -> None:
     p.add_argument(
         "--rts", required=rts_required, metavar="SET",
@@ -126,7 +139,7 @@ def _add_set_options(p: argparse.ArgumentParser, rts_required: bool = True) -> N
         "'1,1.2,1.3' (symmetric per cable), '-1:2,...' or a polytope file; "
         "default: the robot file's velocity limits",
     )
-    p.add_argument("--tol", type=float, default=None, help="relative tolerance (default: policy)")
+    p.add_argument("--tol", type=_tol, default=None, help="relative tolerance (default: policy)")
 
 
 def _add_method_option(p: argparse.ArgumentParser, default: str | None = "cable-space") -> None:
@@ -423,7 +436,7 @@ def _add_wrench(sub: Any) -> None:
         help="also print one tension vector for the nominal wrench (w_e plus the RWS "
         "centre): lp = minimum 1-norm, qp = closest to the mid tensions",
     )
-    p.add_argument("--tol", type=float, default=None, help="relative tolerance (default: policy)")
+    p.add_argument("--tol", type=_tol, default=None, help="relative tolerance (default: policy)")
     p.set_defaults(func=_cmd_wrench)
 
 
