@@ -23,6 +23,7 @@ __all__ = [
     "as_vector",
     "check_flag",
     "check_overflow",
+    "norms",
 ]
 
 # numpy dtype kinds that are real numbers: signed/unsigned integers and floats
@@ -88,6 +89,25 @@ def check_overflow(what: str, *arrays: NDArray[np.float64]) -> None:
             raise NumericalError(
                 f"{what} overflows float64 (entries beyond 1.8e308); rescale the units"
             )
+
+
+def norms(X: NDArray[np.float64], axis: int) -> NDArray[np.float64]:
+    """``np.linalg.norm(X, axis=axis)`` without overflow of the squares.
+
+    numpy squares the entries, so a vector with entries beyond about 1.3e154 gets
+    an infinite norm (and a relative tolerance ``tol * inf`` accepts anything).
+    Only then is the norm recomputed from ``X / max|X|``; a norm that is itself
+    beyond float64 raises :class:`~polycdpr.errors.NumericalError`.
+    """
+    out = np.linalg.norm(X, axis=axis)
+    if np.isfinite(out).all():
+        return np.asarray(out, dtype=np.float64)
+    big = np.abs(X).max(axis=axis, keepdims=True)
+    big = np.where(big > 0.0, big, 1.0)
+    with np.errstate(over="ignore"):
+        out = np.linalg.norm(X / big, axis=axis) * np.squeeze(big, axis=axis)
+    check_overflow("a norm of the coordinates", out)
+    return np.asarray(out, dtype=np.float64)
 
 
 def check_flag(name: str, value: Any) -> bool:

@@ -9,7 +9,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
 from polycdpr.sets import _cdd, _lp, tolerance
-from polycdpr.sets._checks import as_finite, as_matrix, as_points, as_vector, check_overflow
+from polycdpr.sets._checks import (
+    as_finite,
+    as_matrix,
+    as_points,
+    as_vector,
+    check_overflow,
+    norms,
+)
 from polycdpr.sets.base import ConvexSet
 
 if TYPE_CHECKING:
@@ -496,9 +503,10 @@ def _satisfies(
     b0, e0 = bn - An @ x0, en - En @ x0
     size = _lp._scale(b0, e0)
     Y = X - x0
-    thr = rt * np.maximum(np.maximum(np.linalg.norm(Y, axis=1), size), tolerance.TINY)
+    check_overflow("X: the points' distances from the set", Y)
+    thr = rt * np.maximum(np.maximum(norms(Y, axis=1), size), tolerance.TINY)
     if rt > 0:
-        thr = thr + tolerance.ROUNDING * (np.linalg.norm(X, axis=1) + _lp._scale(bn, en))
+        thr = thr + tolerance.ROUNDING * (norms(X, axis=1) + _lp._scale(bn, en))
     ok = np.ones(X.shape[0], dtype=bool)
     if An.shape[0]:
         ok &= (Y @ An.T - b0 <= thr[:, None]).all(axis=1)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+import numbers
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -43,6 +44,7 @@ from polycdpr.sets._checks import (
     as_points,
     as_vector,
     check_overflow,
+    norms,
 )
 from polycdpr.sets.base import ConvexSet
 from polycdpr.sets.tolerance import ROUNDING, TINY, rtol
@@ -304,14 +306,14 @@ def _reduce(G: FloatArray, t: float) -> FloatArray:
     k = G.shape[1]
     if k == 0:
         return G
-    norms = np.linalg.norm(G, axis=0)
-    keep = norms > t * norms.max()
+    lengths = norms(G, axis=0)  # an overflowing norm would drop the generator
+    keep = lengths > t * lengths.max()
     if not keep.all():
-        G, norms = G[:, keep], norms[keep]
+        G, lengths = G[:, keep], lengths[keep]
         k = G.shape[1]
     if k <= 1:
         return G
-    U = G / norms
+    U = G / lengths
     C = U.T @ U
     # Screen pairs by the cosine (a parallel pair has |cos| >= sqrt(1 - t^2), up to
     # rounding), then decide on the sine ||u_i - (u_i·u_j) u_j||, which resolves
@@ -426,6 +428,7 @@ def _closed_form_hrep(c: FloatArray, G: FloatArray, t: float) -> HRep:
     nc = normals @ c
     A = np.vstack([normals, -normals])
     b = np.concatenate([nc + half, half - nc])
+    check_overflow("the zonotope's facet offsets n·c ± half-width", b)
     Aeq = np.ascontiguousarray(U[:, r:].T)
     return A, b, Aeq, Aeq @ c
 
@@ -625,8 +628,13 @@ def facet_subsets(d: int, k: int) -> NDArray[np.intp]:
         in ``itertools.combinations`` order (empty when k < d - 1; one empty subset
         for d = 1).
     """
-    if d < 1 or k < 0:
-        raise InvalidInputError(f"need d >= 1 and k >= 0, got d = {d}, k = {k}")
+    for name, value, low in (("d", d, 1), ("k", k, 0)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) \
+                or value < low:
+            raise InvalidInputError(
+                f"need d >= 1 and k >= 0 (integers): {name} must be an integer >= {low}, "
+                f"got {value!r}"
+            )
     return _combinations(int(k), int(d) - 1)
 
 
@@ -737,6 +745,8 @@ def zonotope_facets_batched(generators: ArrayLike, tol: float | None = None) -> 
     """
     G, single = as_batch_of_matrices("generators", generators)
     N, d, k = G.shape
+    if d == 0:
+        raise InvalidInputError(f"generators must have at least one row (d >= 1), got {G.shape}")
     t = rtol(tol)
     Gu, norms = _unit_columns(G)
     if d == 1:
@@ -891,10 +901,11 @@ class Zonotope(ConvexSet):
         A, _, Aeq, _ = self._hrep
         half = self._half_widths
         Y = P - self._center
+        check_overflow("X: the points' distances from the centre", Y)
         size = max(float(half.max()) if half.size else 0.0, TINY)
-        slack = t * np.maximum(np.linalg.norm(Y, axis=1), size)
+        slack = t * np.maximum(norms(Y, axis=1), size)
         if t > 0:
-            slack += ROUNDING * (np.linalg.norm(P, axis=1) + float(np.linalg.norm(self._center)))
+            slack += ROUNDING * (norms(P, axis=1) + float(norms(self._center[None], axis=1)[0]))
         ok = np.all(Y @ A.T <= half + slack[:, None], axis=1)
         if Aeq.shape[0]:
             ok &= np.all(np.abs(Y @ Aeq.T) <= slack[:, None], axis=1)
