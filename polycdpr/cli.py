@@ -660,6 +660,17 @@ def _frame_bounds(robot: Any, grid: str) -> Any:
     return bounds
 
 
+#: longest set description that fits the title of one map panel
+PANEL_LABEL_CHARS = 24
+
+
+def _panel_label(S: Any, what: str, units: str) -> str:
+    """The title of a map panel: the limits with their units, or what they are when
+    their description would not fit the panel (per-cable boxes, polytopes)."""
+    text = _describe_set(S)
+    return f"{text} {units}" if len(text) <= PANEL_LABEL_CHARS else f"{what} ({units})"
+
+
 def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     import numpy as np
 
@@ -758,10 +769,10 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
                      "twist and wrench": ws.reshape().T}
             title = "twist and wrench feasible workspace"
         elif do_wrench:
-            masks = {f"{_describe_set(tensions)} N": ws.reshape().T}
+            masks = {_panel_label(tensions, "tension limits", "N"): ws.reshape().T}
             title = "wrench feasible workspace"
         else:
-            masks = {f"{_describe_set(acvs)}": ws.reshape().T}
+            masks = {_panel_label(acvs, "cable speed limits", "m/s"): ws.reshape().T}
             title = "twist feasible workspace"
         fig = plot.plot_workspace_masks(axes[0], axes[1], masks, exit_points=r.exit_points,
                                         title=f"{r.name}: {title}")

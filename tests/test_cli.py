@@ -649,3 +649,31 @@ def test_no_negative_zero_is_printed(runs) -> None:  # type: ignore[no-untyped-d
     assert "wrench-space  wrench feasible, margin 0 " in wr.stdout, wr.stdout
     for out in (zero.stdout, wr.stdout):
         assert "-0 " not in out and "-0," not in out and "-0]" not in out, out
+
+
+def test_workspace_plot_panels_say_their_units(monkeypatch: pytest.MonkeyPatch,
+                                               tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from polycdpr import cli, plot
+
+    seen: list[list[str]] = []
+
+    class _Figure:
+        def savefig(self, *args: Any, **kwargs: Any) -> None:
+            pass
+
+    def record(x: Any, y: Any, masks: dict[str, Any], **kwargs: Any) -> _Figure:
+        seen.append(list(masks))
+        return _Figure()
+
+    monkeypatch.setattr(plot, "plot_workspace_masks", record)
+    png = str(tmp_path / "m.png")
+    assert cli.main(["workspace", "paper-planar", "--rts", "1", "--grid", "4x4",
+                     "--plot", png]) == 0
+    assert cli.main(["workspace", "paper-planar", "--wrench", "--rws", "1", "--grid", "4x4",
+                     "--plot", png]) == 0
+    # per-cable limits: a description too long for the panel's title
+    assert cli.main(["workspace", "paper-planar", "--rts", "1", "--grid", "4x4",
+                     "--limits", "1.5,1.4,1.3", "--plot", png]) == 0
+    capsys.readouterr()
+    assert seen == [["box [-1.3, 1.3]^3 m/s"], ["box [0, 100]^3 N"],
+                    ["cable speed limits (m/s)"]]
