@@ -99,7 +99,8 @@ def norms(X: NDArray[np.float64], axis: int) -> NDArray[np.float64]:
     Only then is the norm recomputed from ``X / max|X|``; a norm that is itself
     beyond float64 raises :class:`~polycdpr.errors.NumericalError`.
     """
-    out = np.linalg.norm(X, axis=axis)
+    with np.errstate(over="ignore"):  # an overflow is detected and redone below
+        out = np.linalg.norm(X, axis=axis)
     if np.isfinite(out).all():
         return np.asarray(out, dtype=np.float64)
     big = np.abs(X).max(axis=axis, keepdims=True)
