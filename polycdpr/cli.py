@@ -451,21 +451,26 @@ def _one_pose(robot: Any, pose: str, orientation: str | None) -> tuple[Any, Any]
 
 
 def _pose_text(robot: Any, position: Any, orientation: Any) -> str:
-    import numpy as np
-
     text = ", ".join(f"{v + 0.0:g}" for v in position)
     out = f"{robot.name} ({robot.motion_pattern}, {robot.m} cables) at ({text})"
     if orientation is None:
         return out
+    return out + f", orientation {_orientation_text(orientation)}"
+
+
+def _orientation_text(orientation: Any) -> str:
+    """An angle as ``0.1 rad``, a rotation matrix as its rows (no ``-0``)."""
+    import numpy as np
+
     if np.ndim(orientation) == 0:
         # + 0.0 turns -0 into 0
-        return out + f", orientation {float(orientation) + 0.0:g} rad"
+        return f"{float(orientation) + 0.0:g} rad"
     # a rotation matrix: entries in [-1, 1], so rounding drops cos(pi/2) = 6e-17
     ori = np.array2string(np.round(np.asarray(orientation, dtype=float), 12) + 0.0,
                           separator=", ",
                           formatter={"float_kind": lambda x: f"{x:.6g}"},
                           max_line_width=10**6)
-    return out + f", orientation {' '.join(ori.split())}"
+    return " ".join(ori.split())
 
 
 def _cmd_wrench(args: argparse.Namespace, out: TextIO) -> int:
@@ -732,8 +737,9 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     comps = ws.components()
     methods = ([f"method {t_method}"] if do_twist else []) + (
         [f"wrench method {w_method}"] if do_wrench else [])
+    at = "" if orientation is None else f" at orientation {_orientation_text(orientation)}"
     out.write(f"robot:  {r.name}, {len(ws)} poses on a "
-              f"{' x '.join(str(a.size) for a in axes)} grid, {', '.join(methods)}\n")
+              f"{' x '.join(str(a.size) for a in axes)} grid{at}, {', '.join(methods)}\n")
     if do_twist:
         out.write(f"RTS:    {_describe_set(rts)}\nACVS:   {_describe_set(acvs)}\n")
     if do_wrench:

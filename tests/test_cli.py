@@ -60,6 +60,8 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "check_zero_limits": [*chk, "--pose", "1.75,0.5", "--limits", "0"],
         "wr_zero": ["wrench", "paper-planar", "--pose", "1.75,0.5", "--rws", "0",
                     "--tensions", "0:0"],
+        "ws_orientation": ["workspace", "kntu-planar", "--rts", "0.1", "--grid", "3x3",
+                           "--orientation", "0.2"],
         "ws_npz": [*ws, "--grid", "30x20", "--out", str(tmp / "ws.npz"),
                    "--plot", str(tmp / "ws.png")],
         "ws_csv": [*ws, "--grid", "0.5:3:6,0.2:1:5", "--out", str(tmp / "ws.csv"),
@@ -677,3 +679,9 @@ def test_workspace_plot_panels_say_their_units(monkeypatch: pytest.MonkeyPatch,
     capsys.readouterr()
     assert seen == [["box [-1.3, 1.3]^3 m/s"], ["box [0, 100]^3 N"],
                     ["cable speed limits (m/s)"]]
+
+
+def test_workspace_says_the_orientation_it_sweeps_at(runs) -> None:  # type: ignore[no-untyped-def]
+    out = runs[1]["ws_orientation"].stdout
+    assert out.startswith("robot:  kntu-planar, 9 poses on a 3 x 3 grid at orientation 0.2 rad, "
+                          "method cable-space\n"), out
