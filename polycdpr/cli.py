@@ -18,7 +18,7 @@ pose and grid syntax is :mod:`polycdpr.cli_parse`'s (and ``docs/tutorial.md``).
 Exit status: 0 success (``check``, ``wrench``: feasible), 1 a negative answer
 (``check``, ``wrench``: not feasible; ``paper``: a statement does not hold), 2 an
 error, reported as one line ``polycdpr: error: ...`` on stderr, without a
-traceback.
+traceback; 141 (quietly) when the reader of the output has gone (``| head``).
 
 Each subcommand is one ``_add_<name>(subparsers)`` function that registers its
 parser and sets ``func`` to a ``_cmd_<name>(args) -> int`` function: a new
