@@ -586,11 +586,14 @@ def _write_results(path: Path, ws: Any, axes: Sequence[Any]) -> None:
     metrics = dict(ws.metrics)
     if path.suffix.lower() == ".npz":
         extra = {f"axis_{k}": a for k, a in enumerate(axes)}
-        np.savez_compressed(
-            path, positions=pos, feasible=ws.feasible, margin=ws.margin,
-            shape=np.array(ws.grid.shape), labels=ws.labels(),
-            margin_units=np.array(ws.units), **metrics, **extra,
-        )
+        # through a file object: given a name not ending in '.npz' (WS.NPZ), numpy
+        # would append '.npz' and the file would not be where 'wrote ...' says
+        with open(path, "wb") as f:
+            np.savez_compressed(
+                f, positions=pos, feasible=ws.feasible, margin=ws.margin,
+                shape=np.array(ws.grid.shape), labels=ws.labels(),
+                margin_units=np.array(ws.units), **metrics, **extra,
+            )
         return
     names = ["x", "y", "z"][: pos.shape[1]]
     header = [*names, "feasible", "margin", "component"]

@@ -62,6 +62,7 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
                     "--tensions", "0:0"],
         "ws_orientation": ["workspace", "kntu-planar", "--rts", "0.1", "--grid", "3x3",
                            "--orientation", "0.2"],
+        "ws_upper_npz": [*ws, "--grid", "3x3", "--out", str(tmp / "UP.NPZ")],
         "ws_npz": [*ws, "--grid", "30x20", "--out", str(tmp / "ws.npz"),
                    "--plot", str(tmp / "ws.png")],
         "ws_csv": [*ws, "--grid", "0.5:3:6,0.2:1:5", "--out", str(tmp / "ws.csv"),
@@ -685,3 +686,13 @@ def test_workspace_says_the_orientation_it_sweeps_at(runs) -> None:  # type: ign
     out = runs[1]["ws_orientation"].stdout
     assert out.startswith("robot:  kntu-planar, 9 poses on a 3 x 3 grid at orientation 0.2 rad, "
                           "method cable-space\n"), out
+
+
+def test_workspace_npz_is_written_where_it_says(runs) -> None:  # type: ignore[no-untyped-def]
+    tmp, r = runs
+    p = r["ws_upper_npz"]
+    assert p.returncode == 0 and f"wrote {tmp / 'UP.NPZ'}\n" in p.stdout, p.stderr
+    # numpy appends '.npz' to a name that does not end in it (case-sensitively)
+    assert not (tmp / "UP.NPZ.npz").exists()
+    with np.load(tmp / "UP.NPZ") as data:
+        assert data["feasible"].shape == (9,)
