@@ -165,6 +165,21 @@ def _orientation(robot: Any, text: str | None) -> Any:
     return parse_pose(f"{zeros},{text}", robot.dp, kind, "--orientation")[1]
 
 
+def _at_pose(compute: Callable[[], Any], position: Any) -> Any:
+    """``compute()`` at the one pose of ``--pose``: a zero-length cable is reported
+    against ``--pose`` and its coordinates (the library names a batch index)."""
+    from polycdpr.errors import ZeroLengthCableError
+
+    try:
+        return compute()
+    except ZeroLengthCableError as exc:
+        where = ", ".join(f"{v + 0.0:g}" for v in position)
+        raise CommandError(
+            f"--pose: cable {exc.cable + 1} has zero length at ({where}): its attachment "
+            "point is on its exit point, where the cable has no direction"
+        ) from None
+
+
 def _check_method(registry: Any, name: str, option: str) -> None:
     """An unknown backend name is an error naming the option, the choices and the
     nearest name (a typo such as 'cable-spase')."""
@@ -252,7 +267,7 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
     r = _robot(args.robot)
     position, orientation = parse_pose(args.pose, r.dp, r.pattern.orientation, "--pose")
     rts, acvs = _sets(r, args)
-    J = r.jacobian(position, orientation)
+    J = _at_pose(lambda: r.jacobian(position, orientation), position)
     if args.cross_check:
         results = twist.cross_check(J, rts, acvs, tol=args.tol)
     else:
@@ -481,7 +496,7 @@ def _cmd_wrench(args: argparse.Namespace, out: TextIO) -> int:
     r = _robot(args.robot)
     position, orientation = _one_pose(r, args.pose, args.orientation)
     rws, tensions = _wrench_sets(r, args)
-    W = r.wrench_matrix(position, orientation)
+    W = _at_pose(lambda: r.wrench_matrix(position, orientation), position)
     we = r.gravity_wrench(position, orientation) if args.gravity else None
     if args.cross_check:
         results = wrench.cross_check(W, rws, tensions, tol=args.tol, external_wrench=we)
