@@ -20,6 +20,7 @@ import pytest
 from polycdpr import twist, workspace, wrench
 from polycdpr.errors import InvalidInputError, NumericalError
 from polycdpr.robot import CableRobot, load_robot, rotations
+from polycdpr.robot import files as robot_files
 from polycdpr.sets import Box, HPolytope, VPolytope, Zonotope, contains
 from polycdpr.sets import zonotope as zono
 from polycdpr.sets.minkowski import minkowski_sum
@@ -416,6 +417,11 @@ def _cases() -> list[tuple[str, Callable[[], Any], str]]:
     add("robot.gravity_wrench g nan", lambda: KNTU.gravity_wrench(KPOS, g=NAN), "g")
     add("robot.gravity_wrench g str", lambda: KNTU.gravity_wrench(KPOS, g="earth"), "g")
     add("robot.gravity_wrench no mass", lambda: ROBOT.gravity_wrench(POS), "mass")
+    add("robot.gravity_wrench g negative", lambda: KNTU.gravity_wrench(KPOS, g=-9.81), "g")
+    add("robot_from_dict list", lambda: robot_files.robot_from_dict([1, 2]), "data")
+    add("robot_from_toml int", lambda: robot_files.robot_from_toml(3), "text")
+    add("robot_from_toml bytes", lambda: robot_files.robot_from_toml(b"name = 'x'"), "text")
+    add("robot_to_toml str", lambda: robot_files.robot_to_toml("cogiro"), "robot")
     ex = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
     add("CableRobot exit nan", lambda: CableRobot([[0.0, NAN], [1.0, 0.0]]), "exit_points")
     add("CableRobot exit 1-D", lambda: CableRobot([0.0, 1.0]), "exit_points")

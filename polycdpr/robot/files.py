@@ -91,6 +91,10 @@ def robot_from_dict(data: Mapping[str, Any]) -> CableRobot:
     Raises ``InvalidInputError`` on unknown or missing keys, wrong types or units,
     and everything :class:`CableRobot` rejects.
     """
+    if not isinstance(data, Mapping):
+        raise InvalidInputError(
+            f"data must be a mapping (the parsed robot file), got {type(data).__name__}"
+        )
     unknown = sorted(set(data) - _KNOWN)
     if unknown:
         raise InvalidInputError(
@@ -141,6 +145,10 @@ def robot_from_dict(data: Mapping[str, Any]) -> CableRobot:
 
 def robot_from_toml(text: str) -> CableRobot:
     """A :class:`CableRobot` from the text of a TOML robot file."""
+    if not isinstance(text, str):
+        raise InvalidInputError(
+            f"text must be the TOML text of a robot file (str), got {type(text).__name__}"
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -222,6 +230,8 @@ def _rows(key: str, arr: Any) -> str:
 def robot_to_toml(robot: CableRobot) -> str:
     """The TOML robot file of ``robot``; :func:`robot_from_toml` reads it back
     with every array equal bit for bit (floats are written with ``repr``)."""
+    if not isinstance(robot, CableRobot):
+        raise InvalidInputError(f"robot must be a CableRobot, got {type(robot).__name__}")
     out = [
         "# polycdpr robot file. Units: lengths m, velocities m/s, tensions N, mass kg.\n",
         "# Sign conventions: a positive cable velocity lengthens (unwinds) the cable;\n",

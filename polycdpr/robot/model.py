@@ -576,6 +576,11 @@ class CableRobot:
                 f"robot {self.name!r} has no mass: gravity_wrench needs CableRobot(mass=...)"
             )
         gv = float(as_finite("g", g, ndim=0))
+        if gv < 0.0:
+            raise InvalidInputError(
+                f"g must be a non-negative magnitude (gravity acts along -{'zy'[3 - self.dp]}), "
+                f"got {gv!r}"
+            )
         dp = self.dp
         if position is None:
             count = self._orientation_count(orientation)
