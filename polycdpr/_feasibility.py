@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr.errors import BackendDisagreement, InvalidInputError
 from polycdpr.sets import tolerance
+from polycdpr.sets._checks import check_flag
 from polycdpr.sets.base import ConvexSet
 
 __all__ = [
@@ -248,6 +249,8 @@ class BackendRegistry:
             raise InvalidInputError(
                 f"function of backend {name!r} must be callable, got {function!r}"
             )
+        check_flag("replace", replace)
+        check_flag("batched", batched)
         if name in self._backends and not replace:
             raise InvalidInputError(
                 f"a {self.kind} backend named {name!r} exists already; pass replace=True"

@@ -134,6 +134,10 @@ def _cases() -> list[tuple[str, Callable[[], Any], str]]:
     add("twist.register_backend name", lambda: twist.register_backend("", print), "name")
     add("twist.register_backend not callable",
         lambda: twist.register_backend("x-not-callable", 3), "function")
+    add("twist.register_backend batched str",
+        lambda: twist.register_backend("x-flag", print, batched="no"), "batched")
+    add("wrench.register_backend replace str",
+        lambda: wrench.register_backend("x-flag", print, replace="no"), "replace")
     add("twist.register_backend exists",
         lambda: twist.register_backend("cable-space", print), "replace")
     add("twist.tfw_conditions robot", lambda: twist.tfw_conditions("robot", RTS), "robot")
