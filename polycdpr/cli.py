@@ -97,14 +97,26 @@ def _describe_set(S: Any) -> str:
     return f"{type(S).__name__} in R^{S.ambient_dim}"
 
 
+def _checked(S: Any, option: str, text: str, bounded: bool) -> Any:
+    """The set of ``option``, refused here when empty (or unbounded, for a required
+    set) so that the error names the option, not the library's argument."""
+    if S.is_empty():
+        raise CommandError(f"{option}: the set {text!r} is empty")
+    if bounded and not S.is_bounded():
+        raise CommandError(f"{option}: the set {text!r} is unbounded (a required set must "
+                           "be a polytope)")
+    return S
+
+
 def _sets(robot: Any, args: argparse.Namespace) -> tuple[Any, Any]:
     """The RTS (R^n) and ACVS (R^m) of the options; the ACVS defaults to the robot's."""
     from polycdpr.cli_parse import parse_set
     from polycdpr.sets import Box
 
-    rts = parse_set(args.rts, robot.n, "--rts")
+    rts = _checked(parse_set(args.rts, robot.n, "--rts"), "--rts", args.rts, bounded=True)
     if args.limits is not None:
-        acvs = parse_set(args.limits, robot.m, "--limits")
+        acvs = _checked(parse_set(args.limits, robot.m, "--limits"), "--limits", args.limits,
+                        bounded=False)
     elif robot.velocity_limits is not None:
         acvs = Box(robot.velocity_limits[:, 0], robot.velocity_limits[:, 1])
     else:
@@ -333,9 +345,11 @@ def _wrench_sets(robot: Any, args: argparse.Namespace) -> tuple[Any, Any]:
     from polycdpr.cli_parse import parse_rws, parse_tensions
     from polycdpr.sets import Box
 
-    rws = parse_rws(args.rws, *_wrench_layout(robot), "--rws")
+    rws = _checked(parse_rws(args.rws, *_wrench_layout(robot), "--rws"), "--rws", args.rws,
+                   bounded=True)
     if args.tensions is not None:
-        tensions = parse_tensions(args.tensions, robot.m, "--tensions")
+        tensions = _checked(parse_tensions(args.tensions, robot.m, "--tensions"),
+                            "--tensions", args.tensions, bounded=False)
     elif robot.tension_limits is not None:
         tensions = Box(robot.tension_limits[:, 0], robot.tension_limits[:, 1])
     else:

@@ -41,6 +41,9 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
     (tmp / "afile").write_text("not a folder")
     (tmp / "bare.toml").write_text(NO_TENSIONS)
     (tmp / "quad.json").write_text(json.dumps({"vertices": QUAD}))
+    # x <= 1 and x >= 2: no point; |x| <= 1 alone: a slab
+    (tmp / "empty.json").write_text(json.dumps({"A": [[1, 0], [-1, 0]], "b": [1, -2]}))
+    (tmp / "slab.json").write_text(json.dumps({"A": [[1, 0], [-1, 0]], "b": [1, 1]}))
     ws = ["workspace", "paper-planar", "--rts", "1", "--limits", "1.3"]
     chk = ["check", "paper-planar", "--rts", "1"]
     return {
@@ -96,6 +99,12 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "e_bad_method": [*chk, "--pose", "1,1", "--method", "magic"],
         "e_tol_negative": [*chk, "--pose", "1,1", "--tol=-1e-9"],
         "e_tol_nan": ["wrench", "paper-planar", "--pose", "1,1", "--rws", "1", "--tol", "nan"],
+        "e_rts_empty": [*chk, "--pose", "1,1", "--rts", str(tmp / "empty.json")],
+        "e_rts_unbounded": [*chk, "--pose", "1,1", "--rts", str(tmp / "slab.json")],
+        "e_rws_empty": ["wrench", "paper-planar", "--pose", "1,1", "--rws",
+                        str(tmp / "empty.json")],
+        "e_rws_unbounded": ["workspace", "paper-planar", "--wrench", "--grid", "3x3", "--rws",
+                            str(tmp / "slab.json")],
         "e_method_typo": [*chk, "--pose", "1,1", "--method", "cable-spase"],
         "e_ws_method_typo": [*ws, "--grid", "4x4", "--method", "twist-spce"],
         "e_bad_set": [*chk, "--pose", "1,1", "--limits", "1:0,0:1,0:1"],
@@ -198,6 +207,10 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_bad_method", ["magic"]),
         ("e_tol_negative", ["argument --tol", "'-1e-9' must be a finite number >= 0"]),
         ("e_tol_nan", ["argument --tol", "'nan'"]),
+        ("e_rts_empty", ["--rts: the set", "empty.json", "is empty"]),
+        ("e_rts_unbounded", ["--rts: the set", "slab.json", "is unbounded"]),
+        ("e_rws_empty", ["--rws: the set", "empty.json", "is empty"]),
+        ("e_rws_unbounded", ["--rws: the set", "slab.json", "is unbounded"]),
         ("e_method_typo", ["--method: 'cable-spase'", "twist feasibility backend",
                            "did you mean 'cable-space'?"]),
         ("e_ws_method_typo", ["--method: 'twist-spce'", "did you mean 'twist-space'?"]),
