@@ -713,6 +713,7 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
 
     from polycdpr import twist, workspace, wrench
     from polycdpr.cli_parse import parse_grid
+    from polycdpr.errors import ZeroLengthCableError
 
     do_twist, do_wrench = _workspace_tests(args)
     t_method = args.method or "cable-space"
@@ -763,6 +764,13 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         else:
             ws = workspace.twist_feasible_workspace(r, poses, rts, acvs, method=t_method,
                                                     **common)
+    except ZeroLengthCableError as exc:
+        where = ", ".join(f"{v + 0.0:g}" for v in np.asarray(poses.positions)[exc.pose])
+        raise CommandError(
+            f"--grid: the pose ({where}) puts the attachment point of cable {exc.cable + 1} "
+            "on its exit point, where the cable has no direction; move the grid off the exit "
+            "points (the NXxNY form puts poses at cell centres)"
+        ) from None
     finally:
         if bar is not None:
             bar.close()

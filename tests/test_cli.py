@@ -226,6 +226,7 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_wr_pose_on_exit_point", ["--pose: cable 2 has zero length at (3.5, 0)"]),
         ("e_orientation", ["orientation"]),
         ("e_grid", ["--grid"]),
+        ("e_grid_exit_point", ["--grid: the pose (0, 0) puts", "cable 1 on its exit point"]),
         ("e_grid_flat_frame", ["--grid", "'cogiro'", "workspace_bounds", "along z",
                                "lo:hi:n"]),
         ("e_grid_huge", ["--grid", "poses, more than 100,000,000"]),
