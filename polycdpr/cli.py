@@ -28,6 +28,7 @@ subcommand is one more pair, listed in :data:`SUBCOMMANDS`.
 from __future__ import annotations
 
 import argparse
+import io
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -889,6 +890,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``polycdpr`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    for stream in (sys.stdout, sys.stderr):
+        # 'l̇' and 'N·m' on a stream that cannot encode them (PYTHONIOENCODING=ascii, a
+        # cp1252 console) are escaped rather than a UnicodeEncodeError traceback
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="backslashreplace")
     parser = build_parser()
     try:
         args = parser.parse_args(list(argv) if argv is not None else None)

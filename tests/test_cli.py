@@ -712,3 +712,13 @@ def test_workspace_npz_is_written_where_it_says(runs) -> None:  # type: ignore[n
     assert not (tmp / "UP.NPZ.npz").exists()
     with np.load(tmp / "UP.NPZ") as data:
         assert data["feasible"].shape == (9,)
+
+
+def test_output_on_an_ascii_stream_is_escaped_not_a_traceback() -> None:
+    import os
+
+    env = {**os.environ, "PYTHONIOENCODING": "ascii"}
+    p = subprocess.run([sys.executable, "-m", "polycdpr", "show", "cogiro"],
+                       capture_output=True, env=env, timeout=60)
+    assert p.returncode == 0 and p.stderr == b"", p.stderr.decode()
+    assert b"l\\u0307 (m/s)" in p.stdout
