@@ -82,7 +82,12 @@ def _fail(message: str) -> NoReturn:
 def _robot(name: str) -> Any:
     from polycdpr.robot import load_robot
 
-    return load_robot(name)
+    try:
+        return load_robot(name)
+    except UnicodeDecodeError as exc:
+        # a binary file given as ROBOT (load_robot reads the text without catching this)
+        raise CommandError(f"{name}: not a robot file (TOML text in UTF-8): {exc.reason} at "
+                           f"byte {exc.start}") from None
 
 
 def _describe_set(S: Any) -> str:
@@ -739,6 +744,8 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         # fail before a long sweep, not after it
         if target and not Path(target).resolve().parent.is_dir():
             raise CommandError(f"{opt}: no such folder {str(Path(target).parent)!r}")
+        if target and Path(target).is_dir():
+            raise CommandError(f"{opt}: {target!r} is a folder, not a file name")
     if args.plot and r.dp != 2:
         raise CommandError("--plot draws planar workspaces only (this robot is spatial)")
     if args.plot and not args.plot.lower().endswith(".png"):

@@ -40,6 +40,8 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
     (tmp / "hex.json").write_text(json.dumps({"vertices": HEXAGON}))
     (tmp / "afile").write_text("not a folder")
     (tmp / "bare.toml").write_text(NO_TENSIONS)
+    (tmp / "binary.toml").write_bytes(b"\xff\xfe\x00robot")
+    (tmp / "folder.npz").mkdir()
     (tmp / "quad.json").write_text(json.dumps({"vertices": QUAD}))
     # x <= 1 and x >= 2: no point; |x| <= 1 alone: a slab
     (tmp / "empty.json").write_text(json.dumps({"A": [[1, 0], [-1, 0]], "b": [1, -2]}))
@@ -105,6 +107,8 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
                         str(tmp / "empty.json")],
         "e_rws_unbounded": ["workspace", "paper-planar", "--wrench", "--grid", "3x3", "--rws",
                             str(tmp / "slab.json")],
+        "e_binary_robot_file": ["show", str(tmp / "binary.toml")],
+        "e_out_is_folder": [*ws, "--grid", "3x3", "--out", str(tmp / "folder.npz")],
         "e_method_typo": [*chk, "--pose", "1,1", "--method", "cable-spase"],
         "e_ws_method_typo": [*ws, "--grid", "4x4", "--method", "twist-spce"],
         "e_bad_set": [*chk, "--pose", "1,1", "--limits", "1:0,0:1,0:1"],
@@ -211,6 +215,8 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_rts_unbounded", ["--rts: the set", "slab.json", "is unbounded"]),
         ("e_rws_empty", ["--rws: the set", "empty.json", "is empty"]),
         ("e_rws_unbounded", ["--rws: the set", "slab.json", "is unbounded"]),
+        ("e_binary_robot_file", ["binary.toml", "not a robot file", "UTF-8"]),
+        ("e_out_is_folder", ["--out", "folder.npz", "is a folder"]),
         ("e_method_typo", ["--method: 'cable-spase'", "twist feasibility backend",
                            "did you mean 'cable-space'?"]),
         ("e_ws_method_typo", ["--method: 'twist-spce'", "did you mean 'twist-space'?"]),
