@@ -28,6 +28,11 @@ HEXAGON = [[float(np.cos(t)), float(np.sin(t))]
 NO_TENSIONS = ('format = "polycdpr-robot-1"\nname = "bare"\nmotion_pattern = "2T"\n'
                'exit_points = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\n'
                '[units]\nlength = "m"\nvelocity = "m/s"\nforce = "N"\nmass = "kg"\n')
+# a point mass hung from four exit points all at one height, with no workspace_bounds
+CEILING = ('format = "polycdpr-robot-1"\nname = "ceiling"\nmotion_pattern = "3T"\n'
+           'exit_points = [[0.0, 0.0, 3.0], [4.0, 0.0, 3.0], [4.0, 4.0, 3.0], [0.0, 4.0, 3.0]]\n'
+           'velocity_limits = [[-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]]\n'
+           '[units]\nlength = "m"\nvelocity = "m/s"\nforce = "N"\nmass = "kg"\n')
 # required wrenches (N) of a planar point mass: up to 20 N up, 10 N sideways
 QUAD = [[-10.0, 0.0], [10.0, 0.0], [10.0, 20.0], [-10.0, 20.0]]
 #: the wrench cases: cogiro at its centre, 2 m high, with its weight
@@ -40,6 +45,7 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
     (tmp / "hex.json").write_text(json.dumps({"vertices": HEXAGON}))
     (tmp / "afile").write_text("not a folder")
     (tmp / "bare.toml").write_text(NO_TENSIONS)
+    (tmp / "ceiling.toml").write_text(CEILING)
     (tmp / "binary.toml").write_bytes(b"\xff\xfe\x00robot")
     (tmp / "folder.npz").mkdir()
     (tmp / "quad.json").write_text(json.dumps({"vertices": QUAD}))
@@ -124,9 +130,10 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
         "e_grid": [*ws, "--grid", "5xq"],
         "e_grid_exit_point": [*ws, "--grid", "0:3.5:5,0:2.5:5"],
         # a few digits too many: was a MemoryError traceback (7 TiB asked of linspace)
-        # cogiro's exit points all lie within 3 cm of its ceiling: 4x4x4 cells over them
+        # a robot whose exit points all lie at one height: 4x4x4 cells over them
         # swept the ceiling (every pose infeasible, no error)
-        "e_grid_flat_frame": ["workspace", "cogiro", "--rts", "0.1", "--grid", "4x4x4"],
+        "e_grid_flat_frame": ["workspace", str(tmp / "ceiling.toml"), "--rts", "0.1",
+                              "--grid", "4x4x4"],
         "e_grid_huge": [*ws, "--grid", "0:1:1000000000000,0:1:2"],
         "e_out_suffix": [*ws, "--grid", "4x4", "--out", str(tmp / "ws.txt")],
         "e_out_dir": [*ws, "--grid", "4x4", "--out", str(tmp / "no" / "dir" / "ws.npz")],
@@ -233,7 +240,7 @@ def test_every_error_is_one_line_with_status_2(runs) -> None:  # type: ignore[no
         ("e_orientation", ["orientation"]),
         ("e_grid", ["--grid"]),
         ("e_grid_exit_point", ["--grid: the pose (0, 0) puts", "cable 1 on its exit point"]),
-        ("e_grid_flat_frame", ["--grid", "'cogiro'", "workspace_bounds", "along z",
+        ("e_grid_flat_frame", ["--grid", "'ceiling'", "workspace_bounds", "along z",
                                "lo:hi:n"]),
         ("e_grid_huge", ["--grid", "poses, more than 100,000,000"]),
         ("e_out_suffix", [".npz or .csv"]),

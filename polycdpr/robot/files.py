@@ -184,6 +184,10 @@ def load_robot(path_or_name: str | PathLike[str]) -> CableRobot:
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise InvalidInputError(f"cannot read robot file {str(path)!r}: {exc}") from None
+        except UnicodeDecodeError:
+            raise InvalidInputError(
+                f"{str(path)!r} is not a robot file (TOML text in UTF-8)"
+            ) from None
         label = str(path)
     elif isinstance(path_or_name, str):
         names = list_robots()

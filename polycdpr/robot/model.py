@@ -46,7 +46,7 @@ def _limits(name: str, value: Any, m: int, *, nonnegative: bool) -> Array | None
     if bad.size:
         i = int(bad[0])
         raise InvalidInputError(
-            f"{name}: cable {i + 1} has lo > hi ({arr[i, 0]!r} > {arr[i, 1]!r})"
+            f"{name}: cable {i + 1} has lo > hi ({float(arr[i, 0]):g} > {float(arr[i, 1]):g})"
         )
     if nonnegative:
         bad = np.flatnonzero(arr[:, 0] < 0.0)

@@ -166,3 +166,10 @@ def test_load_errors_name_the_file(tmp_path: Path) -> None:
         load_robot(tmp_path / "missing.toml")
     with pytest.raises(InvalidInputError, match="path or a robot name"):
         load_robot(3)  # type: ignore[arg-type]
+
+
+def test_a_binary_file_is_not_a_robot_file(tmp_path: Path) -> None:
+    path = tmp_path / "robot.toml"
+    path.write_bytes(b"\xff\xfe\x00binary")
+    with pytest.raises(InvalidInputError, match="not a robot file"):
+        load_robot(path)

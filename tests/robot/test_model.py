@@ -381,7 +381,7 @@ E2 = [[0.0, 0.0], [1.0, 0.0]]
         ({"exit_points": [[0, 0], [1, 0], [0, 0]]}, "cables 1 and 3 have coincident"),
         ({"exit_points": [[0, 0], [np.nan, 0]]}, "finite"),
         ({"exit_points": E2, "attachment_points": [[0, 0], [np.inf, 0]]}, "finite"),
-        ({"exit_points": E2, "velocity_limits": [[-1, 1], [2, 1]]}, "cable 2 has lo > hi"),
+        ({"exit_points": E2, "velocity_limits": [[-1, 1], [2, 1]]}, r"cable 2 has lo > hi \(2 > 1\)"),
         ({"exit_points": E2, "tension_limits": [[5, 1], [0, 1]]}, "cable 1 has lo > hi"),
         ({"exit_points": E2, "tension_limits": [[-1, 1], [0, 1]]}, "only pull"),
         ({"exit_points": E2, "tension_limits": [[0, 1]]}, r"\(m, 2\)"),
