@@ -8,6 +8,7 @@ eq. (5)-(6) the Jacobian ``J = -W^T``.
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Sequence
 from typing import Any
 
@@ -632,21 +633,25 @@ class CableRobot:
         lo, hi = self.frame_bounds.T
         box = " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(lo, hi, strict=True))
         lines.append(f"  frame:    {box} m")
-        header = "  cable  exit point a_i (m)" + " " * 14 + "attachment b_i (m)"
-        if self._velocity_limits is not None:
-            header += "        l̇ (m/s)"
-        if self._tension_limits is not None:
-            header += "          τ (N)"
-        lines.append(header)
+        # columns as wide as their widest cell, so that headers sit over their data
+        cols: list[tuple[str, list[str]]] = [
+            ("cable", [str(i + 1) for i in range(self.m)]),
+            ("exit point a_i (m)", [_fmt(a) for a in self._a]),
+            ("attachment b_i (m)", [_fmt(b) for b in self._b]),
+        ]
+        for title, lim in (("l̇ (m/s)", self._velocity_limits), ("τ (N)", self._tension_limits)):
+            if lim is not None:
+                cols.append((title, [f"[{lo:g}, {hi:g}]" for lo, hi in lim]))
+        widths = [max(_width(t), *(len(c) for c in cells)) for t, cells in cols]
+        lines.append(
+            ("  " + "  ".join(
+                t + " " * (w - _width(t)) for (t, _), w in zip(cols, widths, strict=True)
+            )).rstrip()
+        )
         for i in range(self.m):
-            row = f"  {i + 1:5d}  {_fmt(self._a[i]):33s} {_fmt(self._b[i]):25s}"
-            if self._velocity_limits is not None:
-                row += f" [{self._velocity_limits[i, 0]:g}, {self._velocity_limits[i, 1]:g}]".ljust(
-                    16
-                )
-            if self._tension_limits is not None:
-                row += f" [{self._tension_limits[i, 0]:g}, {self._tension_limits[i, 1]:g}]"
-            lines.append(row.rstrip())
+            cells = [cells[i].rjust(w) if k == 0 else cells[i].ljust(w)
+                     for k, ((_, cells), w) in enumerate(zip(cols, widths, strict=True))]
+            lines.append(("  " + "  ".join(cells)).rstrip())
         for note in self.assumptions:
             lines.append(f"  assumption: {note}")
         return "\n".join(lines)
@@ -656,6 +661,11 @@ class CableRobot:
 
     def __repr__(self) -> str:
         return f"CableRobot(name={self.name!r}, motion_pattern={self.motion_pattern!r}, m={self.m})"
+
+
+def _width(text: str) -> int:
+    """Columns the text takes on a terminal (a combining dot, as in l̇, takes none)."""
+    return sum(1 for ch in text if not unicodedata.combining(ch))
 
 
 def _fmt(v: Array) -> str:
