@@ -154,3 +154,18 @@ def test_describe_every_bundled_robot(name: str) -> None:
     lines = str(robot).splitlines()
     assert lines[0].startswith(f"{name}: {robot.motion_pattern} cable robot")
     assert sum(line.split()[0].isdigit() for line in lines[1:] if line.split()) == robot.m
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_describe_columns_sit_under_their_headers(name: str) -> None:
+    import unicodedata
+
+    lines = str(load_robot(name)).splitlines()
+    head = next(i for i, line in enumerate(lines) if line.strip().startswith("cable "))
+    # terminal columns (the combining dot of l̇ takes none)
+    header = "".join(ch for ch in lines[head] if not unicodedata.combining(ch))
+    starts = [header.index(t) for t in ("exit point", "attachment")]
+    for row in lines[head + 1 : head + 1 + load_robot(name).m]:
+        for col in starts:
+            # every column of data starts where its header starts, after a blank
+            assert row[col] == "(" and row[col - 1] == " ", (row, col)
