@@ -450,11 +450,15 @@ def plot_rts_in_ats(
     parallel = np.abs(np.abs(unit @ unit.T) - 1.0) <= tolerance.RTOL
     group = np.argmax(parallel, axis=1)
     colour_of = {int(g): i for i, g in enumerate(dict.fromkeys(group.tolist()))}
+    # within a colour, each line its own dash pattern, so that legend entries differ
+    seen: dict[int, int] = {}
     for k, (a, beta) in enumerate(zip(A, b, strict=True)):
         if norms[k] <= tolerance.TINY:
             continue
-        style: dict[str, Any] = {"color": f"C{3 + colour_of[int(group[k])] % 7}", "lw": 1.2,
-                                 "ls": "--"}
+        g = int(group[k])
+        seen[g] = seen.get(g, -1) + 1
+        style: dict[str, Any] = {"color": f"C{3 + colour_of[g] % 7}", "lw": 1.2,
+                                 "ls": ("--", ":", "-.", (0, (5, 1, 1, 1)))[seen[g] % 4]}
         if line_labels is not None:
             style["label"] = line_labels[k]
         if abs(a[1]) >= abs(a[0]):

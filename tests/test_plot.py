@@ -127,6 +127,11 @@ def test_rts_in_ats_lines_and_window() -> None:
     # six bounding lines, ATS and RTS fills
     assert len(ax.lines) == 6
     assert ax.get_title() == "twist feasible"
+    # the two limits of a cable share a colour but not a dash pattern (legend entries differ)
+    for i in range(3):
+        upper, lower = ax.lines[i], ax.lines[i + 3]
+        assert upper.get_color() == lower.get_color()
+        assert upper.get_linestyle() != lower.get_linestyle()
     assert pixel_variance(figure_of(ax)) > MIN_VARIANCE
     # an unbounded ATS (one cable only) is clipped to the window, no error
     ats1 = SimpleNamespace(A=np.vstack([J[:1], -J[:1]]), b=np.full(2, 1.3))
