@@ -179,6 +179,20 @@ def check_robot(name: str, robot: Any, needs: Sequence[str] = ("n", "m", "dp")) 
     return robot
 
 
+def limits_box(robot: Any, attribute: str, argument: str) -> ConvexSet:
+    """The Box of a robot's per-cable (lo, hi) limits (``velocity_limits`` or
+    ``tension_limits``), the default ACVS / tension set when ``argument`` is None."""
+    from polycdpr.sets.zonotope import Box
+
+    lim = getattr(robot, attribute, None)
+    if lim is None:
+        raise InvalidInputError(
+            f"{argument} is None but robot {getattr(robot, 'name', '')!r} has no {attribute}"
+        )
+    lim = np.asarray(lim, dtype=np.float64)
+    return Box(lim[:, 0], lim[:, 1])
+
+
 def batch_of(results: Sequence[Feasibility], method: str, width: int | None = None
              ) -> BatchFeasibility:
     """One :class:`BatchFeasibility` from per-pose results.

@@ -48,6 +48,7 @@ from polycdpr._feasibility import (
     check_robot,
     check_set,
     is_set,
+    limits_box,
     set_array,
 )
 from polycdpr.errors import InvalidInputError, NumericalError, UnboundedError
@@ -925,12 +926,4 @@ def tfw_values(
 
 def _default_acvs(robot: Any) -> ConvexSet:
     """The box of the robot's cable velocity limits (m, 2)."""
-    from polycdpr.sets.zonotope import Box
-
-    vl = getattr(robot, "velocity_limits", None)
-    if vl is None:
-        raise InvalidInputError(
-            f"acvs is None but robot {getattr(robot, 'name', '')!r} has no velocity_limits"
-        )
-    vl = np.asarray(vl, dtype=np.float64)
-    return Box(vl[:, 0], vl[:, 1])
+    return limits_box(robot, "velocity_limits", "acvs")

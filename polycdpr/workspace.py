@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from polycdpr import _feasibility as _feas
 from polycdpr import twist as _twist
 from polycdpr._feasibility import check_robot
 from polycdpr.errors import InvalidInputError, ZeroLengthCableError
@@ -633,15 +634,7 @@ __all__ += ["feasible_workspace", "wrench_feasible_workspace"]
 
 def _default_tensions(robot: Any) -> ConvexSet:
     """The box of the robot's tension limits (m, 2)."""
-    from polycdpr.sets.zonotope import Box
-
-    tl = getattr(robot, "tension_limits", None)
-    if tl is None:
-        raise InvalidInputError(
-            f"tensions is None but robot {getattr(robot, 'name', '')!r} has no tension_limits"
-        )
-    tl = np.asarray(tl, dtype=np.float64)
-    return Box(tl[:, 0], tl[:, 1])
+    return _feas.limits_box(robot, "tension_limits", "tensions")
 
 
 def _external_chunk(
