@@ -13,28 +13,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
-from collections.abc import Callable
 
 # one core: keep BLAS from spreading the (small) GEMMs over threads
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import numpy as np  # noqa: E402
+from _timing import best_of  # noqa: E402
 
 from polycdpr.robot import load_robot, model, random_rotations  # noqa: E402
-
-
-def _best_of(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
-    """Best wall-clock and best process CPU time over ``repeats`` runs.  On a
-    shared machine the CPU time is the fairer figure (it excludes waiting)."""
-    wall = cpu = np.inf
-    for _ in range(repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall = min(wall, time.perf_counter() - t0)
-        cpu = min(cpu, time.process_time() - c0)
-    return float(wall), float(cpu)
 
 
 def main() -> None:
@@ -65,13 +52,13 @@ def main() -> None:
         saved = model.CHUNK
         for chunk in (256, 512, 1024, 2048, 4096, 8192, 32768, N):
             model.CHUNK = chunk
-            t, c = _best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
+            t, c = best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
             print(f"  CHUNK = {chunk:>9,}: wall {t:.3f} s ({N / t:,.0f} poses/s), "
                   f"cpu {c:.3f} s ({N / c:,.0f} poses/s)")
         model.CHUNK = saved
 
     J = robot.jacobian(positions, rotations)
-    t_batch, c_batch = _best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
+    t_batch, c_batch = best_of(lambda: robot.jacobian(positions, rotations), args.repeats)
     print(f"batched jacobian: {N:,} poses, output {J.shape} float64 (CHUNK = {model.CHUNK}), "
           f"best of {args.repeats}:")
     print(f"  wall {t_batch:.3f} s -> {N / t_batch:,.0f} poses/s; "
@@ -83,7 +70,7 @@ def main() -> None:
         for k in range(K):
             robot.jacobian(positions[k], rotations[k])
 
-    t_loop, c_loop = _best_of(loop, 1)
+    t_loop, c_loop = best_of(loop, 1)
     per_pose = t_loop / K
     print(f"pose-by-pose Python loop: timed on {K:,} poses, {t_loop:.3f} s wall "
           f"({c_loop:.3f} s cpu) -> {1 / per_pose:,.0f} poses/s;")

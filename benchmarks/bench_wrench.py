@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
-import time
 from collections.abc import Callable
 
 # one core: keep BLAS from spreading the (small) GEMMs over threads
@@ -36,6 +35,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import numpy as np  # noqa: E402
+from _timing import best_of  # noqa: E402
 
 from polycdpr import workspace, wrench  # noqa: E402
 from polycdpr.robot import load_robot  # noqa: E402
@@ -43,16 +43,6 @@ from polycdpr.sets.zonotope import Box  # noqa: E402
 
 HALF = np.array([100.0, 100.0, 100.0, 20.0, 20.0, 20.0])
 BOUNDS = np.array([[-6.0, 6.0], [-4.0, 4.0], [0.5, 4.0]])
-
-
-def _best_of(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
-    wall = cpu = np.inf
-    for _ in range(repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall = min(wall, time.perf_counter() - t0)
-        cpu = min(cpu, time.process_time() - c0)
-    return float(wall), float(cpu)
 
 
 def _pycapacity_verdicts(
@@ -92,7 +82,7 @@ def main() -> None:
     print(f"RWS: box ±{HALF.tolist()} (N, N·m) around the weight {we.round(3).tolist()}")
 
     res: list[workspace.WorkspaceResult] = []
-    wall, cpu = _best_of(
+    wall, cpu = best_of(
         lambda: res.append(workspace.wrench_feasible_workspace(robot, g, rws, gravity=True)),
         args.repeats,
     )
@@ -103,7 +93,7 @@ def main() -> None:
     print(f"  wrench-feasible fraction: {ws.fraction:.4f}; "
           f"components: {len(ws.components())}")
     W_all = robot.wrench_matrix(g.positions)
-    _, core_cpu = _best_of(
+    _, core_cpu = best_of(
         lambda: wrench.wrench_feasible(W_all, rws, tens, external_wrench=we), args.repeats
     )
     print(f"  of which the feasibility test alone: {N / core_cpu:,.0f} poses/s CPU")
@@ -112,7 +102,7 @@ def main() -> None:
     K = min(args.lp_poses, N)
     idx = np.sort(rng.choice(N, K, replace=False))
     lp: list[object] = []
-    _, lp_cpu = _best_of(
+    _, lp_cpu = best_of(
         lambda: lp.append(wrench.wrench_feasible(W_all[idx], rws, tens, method="tension-space",
                                                  external_wrench=we)),
         1,
@@ -137,7 +127,7 @@ def main() -> None:
         idp = np.sort(rng.choice(N, Kp, replace=False))
         out: list[np.ndarray] = []
         q_center = -we  # Q = -(RWS + w_e), RWS centred at 0
-        _, pc_cpu = _best_of(
+        _, pc_cpu = best_of(
             lambda: out.append(_pycapacity_verdicts(
                 hyper_plane_shift_method, W_all[idp], lo, hi, q_center, HALF)),
             1,
