@@ -307,3 +307,12 @@ def test_zero_length_cable_is_reported_at_its_pose_in_the_sweep(paper: CableRobo
         workspace.twist_feasible_workspace(paper, P, rts, chunk_size=10)
     except ZeroLengthCableError as exc:
         assert (exc.pose, exc.cable) == (21, 1)
+
+
+def test_default_limits_need_the_robot_to_have_them() -> None:
+    bare = CableRobot([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0]], motion_pattern="2T", name="bare")
+    P = np.array([[0.5, 0.4]])
+    with pytest.raises(InvalidInputError, match="acvs is None but robot 'bare' has no velocity"):
+        workspace.twist_feasible_workspace(bare, P, Box([-1.0, -1.0], [1.0, 1.0]))
+    with pytest.raises(InvalidInputError, match="tensions is None but robot 'bare' has no tension"):
+        workspace.wrench_feasible_workspace(bare, P, Box([-1.0, -1.0], [1.0, 1.0]))
