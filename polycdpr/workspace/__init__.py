@@ -15,7 +15,9 @@ feasibility *conditions* are evaluated in vectorised chunks by :func:`sweep`:
 - :mod:`~polycdpr.workspace.distributed`: the chunks of a sweep on Dask, results in a
   resumable zarr store (``sweep(..., scheduler=, store=)``);
 - :mod:`~polycdpr.workspace.certified`: :func:`certify` (proofs over continuous pose
-  boxes by interval analysis) and :class:`CertifiedWorkspace`;
+  boxes by interval analysis, box tests in ``_box_enclosures``, ``_box_twist``,
+  ``_box_wrench``) and :class:`CertifiedWorkspace`
+  (:mod:`~polycdpr.workspace.certified_result`);
 - :mod:`~polycdpr.workspace.result`: :class:`WorkspaceResult` (verdicts, margins,
   metrics, metadata, :meth:`~WorkspaceResult.save` / :meth:`~WorkspaceResult.load`,
   connected components) and :func:`feasible_components`.
