@@ -569,3 +569,44 @@ def test_external_wrench_of_a_condition_is_not_ignored() -> None:
     assert given.volume("feasible") != plain.volume("feasible")
     with pytest.raises(InvalidInputError, match="external_wrench"):
         certify(robot, region, [workspace.wrench_condition(rws, external_wrench=np.ones((3, 2)))])
+
+
+class _GearedRobot:
+    """A user's robot (the Robot protocol) with a 2:1 block and tackle on every cable:
+    its cable speeds are twice the point-exit model's, its wrench matrix too."""
+
+    def __init__(self, base: CableRobot) -> None:
+        self._base = base
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._base, name)
+
+    def jacobian(self, position: Any, orientation: Any = None, *, tol: Any = None) -> Any:
+        return 2.0 * self._base.jacobian(position, orientation, tol=tol)
+
+    def wrench_matrix(self, position: Any, orientation: Any = None, *, tol: Any = None) -> Any:
+        return 2.0 * self._base.wrench_matrix(position, orientation, tol=tol)
+
+
+def test_a_robot_of_another_kinematic_model_is_refused() -> None:
+    # the enclosures are of the point-exit cable model of CableRobot; a robot whose own
+    # jacobian differs would get proofs about another robot
+    base = load_robot("paper-planar")
+    robot = _GearedRobot(base)
+    rts = Box([-1.0, -1.0], [1.0, 1.0])
+    p = np.array([[1.75, 0.3]])
+    assert base.velocity_limits is not None
+    acvs = Box(base.velocity_limits[:, 0], base.velocity_limits[:, 1])
+    # the premise: at the centre the two models disagree
+    assert twist_verdict(base, rts, acvs)(p)[0]
+    assert not as_batch(twist.twist_feasible(robot.jacobian(p), rts, acvs)).feasible[0]
+    region = ([1.6, 0.2], [1.9, 0.4])
+    assert certify(base, region, [tc(rts)]).fraction("feasible") == 1.0
+    with pytest.raises(InvalidInputError, match="robot"):
+        certify(robot, region, [tc(rts)])
+    with pytest.raises(InvalidInputError, match="robot"):
+        twist_box_status(robot, [[1.6, 0.2]], [[1.9, 0.4]], rts)
+    with pytest.raises(InvalidInputError, match="robot"):
+        wrench_box_status(robot, [[1.6, 0.2]], [[1.9, 0.4]], rts)
+    with pytest.raises(InvalidInputError, match="robot"):
+        jacobian_enclosure(robot, [[1.6, 0.2]], [[1.9, 0.4]])
