@@ -30,6 +30,7 @@ from polycdpr._validation import as_finite
 from polycdpr.errors import InvalidInputError
 from polycdpr.feasibility import check_robot, check_set
 from polycdpr.interval import Interval
+from polycdpr.robot.model import CableRobot
 from polycdpr.robot.protocol import Robot
 
 __all__ = ["MAX_VERTICES", "jacobian_enclosure"]
@@ -44,6 +45,25 @@ MAX_VERTICES = 64
 # --------------------------------------------------------------------------------------
 # Enclosures of the Jacobian rows over boxes of positions
 # --------------------------------------------------------------------------------------
+
+
+def _check_model(robot: Robot) -> None:
+    """Refuse a robot whose kinematics may not be :class:`CableRobot`'s point-exit model.
+
+    The enclosures are of that model, built from ``exit_points`` and
+    ``attachment_points``; a user's robot (the :class:`~polycdpr.robot.protocol.Robot`
+    protocol, or a subclass with its own ``jacobian``) would get proofs about another
+    robot than the one its own methods describe.
+    """
+    cls = type(robot)
+    own = [k for k in ("jacobian", "wrench_matrix", "gravity_wrench")
+           if getattr(cls, k, None) is not getattr(CableRobot, k)]
+    if not isinstance(robot, CableRobot) or own:
+        raise InvalidInputError(
+            f"robot must be a CableRobot for certification (its Jacobian is enclosed from the "
+            f"exit and attachment points), got {cls.__name__}"
+            + (f" with its own {', '.join(own)}" if isinstance(robot, CableRobot) else "")
+        )
 
 
 def _orientation(robot: Robot, orientation: Any) -> Any:
@@ -174,6 +194,7 @@ def jacobian_enclosure(
 def _boxes(robot: Robot, lo: ArrayLike, hi: ArrayLike, orientation: Any
            ) -> tuple[_Boxes, Interval | None]:
     check_robot("robot", robot)
+    _check_model(robot)
     lo_a = as_finite("lo", lo)
     hi_a = as_finite("hi", hi)
     if lo_a.ndim != 2 or lo_a.shape[1] != robot.dp or hi_a.shape != lo_a.shape:

@@ -58,7 +58,7 @@ from polycdpr.feasibility import check_robot
 from polycdpr.interval import Interval
 from polycdpr.robot.protocol import Robot
 from polycdpr.sets.zonotope import Zonotope
-from polycdpr.workspace._box_enclosures import _Boxes, jacobian_enclosure
+from polycdpr.workspace._box_enclosures import _Boxes, _check_model, jacobian_enclosure
 from polycdpr.workspace._box_enclosures import _enclose as _enclose
 from polycdpr.workspace._box_enclosures import _orientation as _orientation
 from polycdpr.workspace._box_enclosures import _rotated_attachments as _rotated_attachments
@@ -118,6 +118,9 @@ def _frame(robot: Robot) -> Array:
 
 
 def _region(robot: Robot, region: Any) -> tuple[Array, Array]:
+    """The region checked against the robot's frame (and the robot against the model the
+    enclosures assume: every caller encloses the Jacobian over the region)."""
+    _check_model(robot)
     try:
         lo_r, hi_r = region
     except (TypeError, ValueError):
