@@ -610,3 +610,34 @@ def test_a_robot_of_another_kinematic_model_is_refused() -> None:
         wrench_box_status(robot, [[1.6, 0.2]], [[1.9, 0.4]], rts)
     with pytest.raises(InvalidInputError, match="robot"):
         jacobian_enclosure(robot, [[1.6, 0.2]], [[1.9, 0.4]])
+
+
+@pytest.mark.parametrize("pattern,m", [("3R3T", 4), ("3T", 1)])
+def test_under_constrained_robots_get_proofs_not_a_crash(pattern: str, m: int) -> None:
+    # fewer cables than n - 1: no facet normals from (n - 1)-subsets; the AWS lies in
+    # the span of the cables, and a full-dimensional RWS is refuted along its normals
+    rng = np.random.default_rng(5)
+    a = rng.uniform(0.0, 3.0, (m, 3))
+    b = rng.uniform(-0.2, 0.2, (m, 3)) if pattern == "3R3T" else None
+    robot = CableRobot(a, b, pattern, tension_limits=np.tile([1.0, 50.0], (m, 1)),
+                       under_constrained=True, workspace_bounds=np.tile([0.0, 3.0], (3, 1)),
+                       name="few")
+    rws = Box(-np.ones(robot.n), np.ones(robot.n))
+    cw = certify(robot, ([0.0, 0.0, 0.0], [3.0, 3.0, 3.0]), [wc(rws)], min_width=0.4)
+    assert cw.fraction("feasible") == 0.0
+    assert cw.fraction("infeasible") > 0.5
+    assert check_sound(cw, wrench_verdict(robot, rws), n=300)["infeasible"] == 300
+
+
+def test_a_required_twist_set_of_one_point_zero() -> None:
+    # {0} is symmetric about 0 with no point of positive first coordinate
+    a = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]])
+    region = ([0.5, 0.5], [2.5, 1.5])
+    still = Box([0.0, 0.0], [0.0, 0.0])
+    both = CableRobot(a, velocity_limits=np.tile([-1.0, 1.0], (4, 1)), name="both")
+    assert certify(both, region, [tc(still)]).fraction("feasible") == 1.0
+    # a robot whose winches only pay out cannot hold still
+    out = CableRobot(a, velocity_limits=np.tile([0.1, 1.0], (4, 1)), name="out")
+    assert certify(out, region, [tc(still)]).fraction("infeasible") == 1.0
+    f, i = twist_box_status(out, [[1.0, 1.0]], [[1.2, 1.2]], still)
+    assert not f[0] and i[0]
