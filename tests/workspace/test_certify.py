@@ -619,10 +619,10 @@ def test_under_constrained_robots_get_proofs_not_a_crash(pattern: str, m: int) -
     rng = np.random.default_rng(5)
     a = rng.uniform(0.0, 3.0, (m, 3))
     b = rng.uniform(-0.2, 0.2, (m, 3)) if pattern == "3R3T" else None
-    robot = CableRobot(a, b, pattern, tension_limits=np.tile([1.0, 50.0], (m, 1)),
+    robot = CableRobot(a, b, pattern, tension_limits=np.tile([0.5, 5.0], (m, 1)),
                        under_constrained=True, workspace_bounds=np.tile([0.0, 3.0], (3, 1)),
                        name="few")
-    rws = Box(-np.ones(robot.n), np.ones(robot.n))
+    rws = Box(-20.0 * np.ones(robot.n), 20.0 * np.ones(robot.n))
     cw = certify(robot, ([0.0, 0.0, 0.0], [3.0, 3.0, 3.0]), [wc(rws)], min_width=0.4)
     assert cw.fraction("feasible") == 0.0
     assert cw.fraction("infeasible") > 0.5
