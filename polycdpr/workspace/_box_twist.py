@@ -56,7 +56,8 @@ def _directions(T: Interval, rb: Interval | None, m: int, dp: int) -> tuple[Arra
     sym = False
     if (T.lo == T.hi).all():
         pts = T.lo
-        sym = {tuple(r) for r in pts} == {tuple(r) for r in -pts}
+        # {0} alone is symmetric too, but has no point to keep
+        sym = bool(pts.any()) and {tuple(r) for r in pts} == {tuple(r) for r in -pts}
         if sym:
             first = np.array([r[np.flatnonzero(r)[0]] if r.any() else 0.0 for r in pts])
             T = T[first > 0.0]

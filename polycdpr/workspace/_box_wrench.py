@@ -133,12 +133,14 @@ class _Wrench:
         singular = boxes.singular
         w = -boxes.J  # columns of W = -J^T, as rows (K, m, n)
         K, m, n = w.shape
-        if n == 6:
+        if n == 6 or m < n - 1:
             # fixed directions (any ν refutes containment where h_Q(ν) > h_AWS(ν)):
-            # the facet normals of the AWS at each box centre, from 5-column subsets
-            subsets = np.array(list(combinations(range(m), 5)))
+            # the facet normals of the AWS at each box centre, from (n-1)-column
+            # subsets; with fewer cables, the normals of the span of all of them
+            s = min(n - 1, m)
+            subsets = np.array(list(combinations(range(m), s)), dtype=np.int64)
             Wc = w.mid
-            nu_c = np.linalg.svd(Wc[:, subsets, :])[2][..., -1, :]  # (K, S, 6)
+            nu_c = np.linalg.svd(Wc[:, subsets, :])[2][..., s:, :].reshape(K, -1, n)
             nu = Interval(nu_c)
             _, out_i = self._facets(nu, iv.matmul(nu, w.swapaxes(1, 2)), tol)
             out_f = self._exists(w)
