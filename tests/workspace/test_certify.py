@@ -641,3 +641,14 @@ def test_a_required_twist_set_of_one_point_zero() -> None:
     assert certify(out, region, [tc(still)]).fraction("infeasible") == 1.0
     f, i = twist_box_status(out, [[1.0, 1.0]], [[1.2, 1.2]], still)
     assert not f[0] and i[0]
+
+
+def test_a_condition_of_two_kinds_is_refused_not_half_read() -> None:
+    # a twist-and-wrench object would otherwise be read as its twist part only
+    robot = load_robot("paper-planar")
+    both = SimpleNamespace(rts=Box([-1.0, -1.0], [1.0, 1.0]), acvs=None,
+                           rws=Box([-1e6, -1e6], [1e6, 1e6]), tensions=None, gravity=False)
+    with pytest.raises(InvalidInputError, match="rts, rws"):
+        certify(robot, ([1.6, 0.2], [1.9, 0.4]), [both])
+    with pytest.raises(InvalidInputError, match="rts, rws"):
+        certify(robot, ([1.6, 0.2], [1.9, 0.4]), both)
