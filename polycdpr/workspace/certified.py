@@ -222,6 +222,12 @@ def _conditions(robot: Robot, conditions: Any, ori: Any, rb: Interval | None) ->
         raise InvalidInputError("conditions must hold at least one condition")
     specs: list[Any] = []
     for c in items:
+        kinds = [k for k in ("rts", "rws", "accelerations") if hasattr(c, k)]
+        if len(kinds) > 1:
+            raise InvalidInputError(
+                f"conditions: {type(c).__name__} has {', '.join(kinds)}: give a twist (rts), "
+                "a wrench (rws) and a dynamic (accelerations) condition separately"
+            )
         if hasattr(c, "rts"):
             specs.append(_Twist.of(robot, c.rts, getattr(c, "acvs", None), rb))
         elif hasattr(c, "accelerations"):
