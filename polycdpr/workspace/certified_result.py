@@ -39,6 +39,15 @@ class CertifiedWorkspace:
     truncated : bool
         True when ``max_boxes`` stopped the bisection early.
     min_width : float
+
+    Examples
+    --------
+    :func:`~polycdpr.workspace.certify` builds it; by hand, two boxes tiling a square:
+
+    >>> cw = CertifiedWorkspace([[0, 0], [1, 0]], [[1, 2], [2, 2]],
+    ...                         ["feasible", "undetermined"], ([0, 0], [2, 2]))
+    >>> cw.fraction("feasible"), cw.contains([[0.5, 1.0], [3.0, 1.0]]).tolist()
+    (0.5, [0, -1])
     """
 
     def __init__(self, lo: ArrayLike, hi: ArrayLike, status: ArrayLike, region: Any, *,

@@ -545,10 +545,11 @@ def test_docstring_examples_run() -> None:
     import doctest
 
     from polycdpr import interval as interval_module
-    from polycdpr.workspace import _box_enclosures, _box_twist, _box_wrench
+    from polycdpr.workspace import _box_enclosures, _box_twist, _box_wrench, certified_result
     from polycdpr.workspace import certified as certify_module
 
-    for mod in (certify_module, _box_enclosures, _box_twist, _box_wrench, interval_module):
+    for mod in (certify_module, _box_enclosures, _box_twist, _box_wrench, certified_result,
+                interval_module):
         res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
         assert res.failed == 0 and res.attempted > 0, mod.__name__
 
