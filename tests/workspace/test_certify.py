@@ -653,3 +653,36 @@ def test_a_condition_of_two_kinds_is_refused_not_half_read() -> None:
         certify(robot, ([1.6, 0.2], [1.9, 0.4]), [both])
     with pytest.raises(InvalidInputError, match="rts, rws"):
         certify(robot, ([1.6, 0.2], [1.9, 0.4]), both)
+
+
+def test_external_wrench_and_gravity_agree_with_the_pointwise_condition() -> None:
+    # the oracle is the sweep's own condition (W tau + w_e + w_g + w = 0 pointwise)
+    from polycdpr import workspace
+
+    a = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]])
+    robot = CableRobot(a, tension_limits=np.tile([5.0, 60.0], (4, 1)), mass=2.0, name="we")
+    rws = Zonotope([0.5, 0.0], [[2.0, 1.0], [0.0, 1.5]])
+    cond = workspace.wrench_condition(rws, external_wrench=[3.0, -20.0], gravity=True)
+    cw = certify(robot, ([0.1, 0.1], [2.9, 1.9]), [cond], min_width=0.08)
+    counts = check_sound(cw, lambda X: cond.evaluate(robot, X, None).feasible, n=3000)
+    assert counts["feasible"] and counts["infeasible"]
+
+
+@pytest.mark.parametrize("pattern", ["2T", "3T"])
+def test_cables_of_fixed_tension(pattern: str) -> None:
+    # tau_lo = tau_hi: those cables are no generators of the AWS, only its offset
+    if pattern == "2T":
+        a = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]])
+    else:
+        a = np.array([[0, 0, 0], [3, 0, 0], [3, 3, 0], [0, 3, 0],
+                      [0, 0, 3], [3, 0, 3], [3, 3, 3], [0, 3, 3.0]])
+    m, dp = a.shape
+    limits = np.tile([5.0, 60.0], (m, 1))
+    limits[0] = [20.0, 20.0]
+    limits[2] = [10.0, 10.0]
+    robot = CableRobot(a, tension_limits=limits, name="fixed")
+    rws = Box(-np.ones(dp), np.ones(dp))
+    cw = certify(robot, frame_region(robot, 0.04), [wc(rws)],
+                 min_width=0.08 if dp == 2 else 0.4)
+    counts = check_sound(cw, wrench_verdict(robot, rws), n=3000)
+    assert counts["infeasible"] and (counts["feasible"] or dp == 3)
