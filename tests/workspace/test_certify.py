@@ -545,9 +545,11 @@ def test_docstring_examples_run() -> None:
     import doctest
 
     from polycdpr import interval as interval_module
+    from polycdpr.workspace import _box_enclosures, _box_twist, _box_wrench, certified_result
     from polycdpr.workspace import certified as certify_module
 
-    for mod in (certify_module, interval_module):
+    for mod in (certify_module, _box_enclosures, _box_twist, _box_wrench, certified_result,
+                interval_module):
         res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
         assert res.failed == 0 and res.attempted > 0, mod.__name__
 
@@ -568,3 +570,119 @@ def test_external_wrench_of_a_condition_is_not_ignored() -> None:
     assert given.volume("feasible") != plain.volume("feasible")
     with pytest.raises(InvalidInputError, match="external_wrench"):
         certify(robot, region, [workspace.wrench_condition(rws, external_wrench=np.ones((3, 2)))])
+
+
+class _GearedRobot:
+    """A user's robot (the Robot protocol) with a 2:1 block and tackle on every cable:
+    its cable speeds are twice the point-exit model's, its wrench matrix too."""
+
+    def __init__(self, base: CableRobot) -> None:
+        self._base = base
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._base, name)
+
+    def jacobian(self, position: Any, orientation: Any = None, *, tol: Any = None) -> Any:
+        return 2.0 * self._base.jacobian(position, orientation, tol=tol)
+
+    def wrench_matrix(self, position: Any, orientation: Any = None, *, tol: Any = None) -> Any:
+        return 2.0 * self._base.wrench_matrix(position, orientation, tol=tol)
+
+
+def test_a_robot_of_another_kinematic_model_is_refused() -> None:
+    # the enclosures are of the point-exit cable model of CableRobot; a robot whose own
+    # jacobian differs would get proofs about another robot
+    base = load_robot("paper-planar")
+    robot = _GearedRobot(base)
+    rts = Box([-1.0, -1.0], [1.0, 1.0])
+    p = np.array([[1.75, 0.3]])
+    assert base.velocity_limits is not None
+    acvs = Box(base.velocity_limits[:, 0], base.velocity_limits[:, 1])
+    # the premise: at the centre the two models disagree
+    assert twist_verdict(base, rts, acvs)(p)[0]
+    assert not as_batch(twist.twist_feasible(robot.jacobian(p), rts, acvs)).feasible[0]
+    region = ([1.6, 0.2], [1.9, 0.4])
+    assert certify(base, region, [tc(rts)]).fraction("feasible") == 1.0
+    with pytest.raises(InvalidInputError, match="robot"):
+        certify(robot, region, [tc(rts)])
+    with pytest.raises(InvalidInputError, match="robot"):
+        twist_box_status(robot, [[1.6, 0.2]], [[1.9, 0.4]], rts)
+    with pytest.raises(InvalidInputError, match="robot"):
+        wrench_box_status(robot, [[1.6, 0.2]], [[1.9, 0.4]], rts)
+    with pytest.raises(InvalidInputError, match="robot"):
+        jacobian_enclosure(robot, [[1.6, 0.2]], [[1.9, 0.4]])
+
+
+@pytest.mark.parametrize("pattern,m", [("3R3T", 4), ("3T", 1)])
+def test_under_constrained_robots_get_proofs_not_a_crash(pattern: str, m: int) -> None:
+    # fewer cables than n - 1: no facet normals from (n - 1)-subsets; the AWS lies in
+    # the span of the cables, and a full-dimensional RWS is refuted along its normals
+    rng = np.random.default_rng(5)
+    a = rng.uniform(0.0, 3.0, (m, 3))
+    b = rng.uniform(-0.2, 0.2, (m, 3)) if pattern == "3R3T" else None
+    robot = CableRobot(a, b, pattern, tension_limits=np.tile([0.5, 5.0], (m, 1)),
+                       under_constrained=True, workspace_bounds=np.tile([0.0, 3.0], (3, 1)),
+                       name="few")
+    rws = Box(-20.0 * np.ones(robot.n), 20.0 * np.ones(robot.n))
+    cw = certify(robot, ([0.0, 0.0, 0.0], [3.0, 3.0, 3.0]), [wc(rws)], min_width=0.4)
+    assert cw.fraction("feasible") == 0.0
+    assert cw.fraction("infeasible") > 0.5
+    assert check_sound(cw, wrench_verdict(robot, rws), n=300)["infeasible"] == 300
+
+
+def test_a_required_twist_set_of_one_point_zero() -> None:
+    # {0} is symmetric about 0 with no point of positive first coordinate
+    a = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]])
+    region = ([0.5, 0.5], [2.5, 1.5])
+    still = Box([0.0, 0.0], [0.0, 0.0])
+    both = CableRobot(a, velocity_limits=np.tile([-1.0, 1.0], (4, 1)), name="both")
+    assert certify(both, region, [tc(still)]).fraction("feasible") == 1.0
+    # a robot whose winches only pay out cannot hold still
+    out = CableRobot(a, velocity_limits=np.tile([0.1, 1.0], (4, 1)), name="out")
+    assert certify(out, region, [tc(still)]).fraction("infeasible") == 1.0
+    f, i = twist_box_status(out, [[1.0, 1.0]], [[1.2, 1.2]], still)
+    assert not f[0] and i[0]
+
+
+def test_a_condition_of_two_kinds_is_refused_not_half_read() -> None:
+    # a twist-and-wrench object would otherwise be read as its twist part only
+    robot = load_robot("paper-planar")
+    both = SimpleNamespace(rts=Box([-1.0, -1.0], [1.0, 1.0]), acvs=None,
+                           rws=Box([-1e6, -1e6], [1e6, 1e6]), tensions=None, gravity=False)
+    with pytest.raises(InvalidInputError, match="rts, rws"):
+        certify(robot, ([1.6, 0.2], [1.9, 0.4]), [both])
+    with pytest.raises(InvalidInputError, match="rts, rws"):
+        certify(robot, ([1.6, 0.2], [1.9, 0.4]), both)
+
+
+def test_external_wrench_and_gravity_agree_with_the_pointwise_condition() -> None:
+    # the oracle is the sweep's own condition (W tau + w_e + w_g + w = 0 pointwise)
+    from polycdpr import workspace
+
+    a = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]])
+    robot = CableRobot(a, tension_limits=np.tile([5.0, 60.0], (4, 1)), mass=2.0, name="we")
+    rws = Zonotope([0.5, 0.0], [[2.0, 1.0], [0.0, 1.5]])
+    cond = workspace.wrench_condition(rws, external_wrench=[3.0, -20.0], gravity=True)
+    cw = certify(robot, ([0.1, 0.1], [2.9, 1.9]), [cond], min_width=0.08)
+    counts = check_sound(cw, lambda X: cond.evaluate(robot, X, None).feasible, n=3000)
+    assert counts["feasible"] and counts["infeasible"]
+
+
+@pytest.mark.parametrize("pattern", ["2T", "3T"])
+def test_cables_of_fixed_tension(pattern: str) -> None:
+    # tau_lo = tau_hi: those cables are no generators of the AWS, only its offset
+    if pattern == "2T":
+        a = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]])
+    else:
+        a = np.array([[0, 0, 0], [3, 0, 0], [3, 3, 0], [0, 3, 0],
+                      [0, 0, 3], [3, 0, 3], [3, 3, 3], [0, 3, 3.0]])
+    m, dp = a.shape
+    limits = np.tile([5.0, 60.0], (m, 1))
+    limits[0] = [20.0, 20.0]
+    limits[2] = [10.0, 10.0]
+    robot = CableRobot(a, tension_limits=limits, name="fixed")
+    rws = Box(-np.ones(dp), np.ones(dp))
+    cw = certify(robot, frame_region(robot, 0.04), [wc(rws)],
+                 min_width=0.08 if dp == 2 else 0.4)
+    counts = check_sound(cw, wrench_verdict(robot, rws), n=3000)
+    assert counts["infeasible"] and (counts["feasible"] or dp == 3)
