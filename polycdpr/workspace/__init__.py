@@ -7,6 +7,8 @@ feasibility *conditions* are evaluated in vectorised chunks by :func:`sweep`:
   :func:`lazy_grid` (generated chunk by chunk), :func:`orientation_grid`;
 - :mod:`~polycdpr.workspace.conditions`: the :class:`Condition` protocol,
   :func:`twist_condition`, :func:`wrench_condition`;
+- :mod:`~polycdpr.workspace.length`: :func:`length_condition` (cable lengths within
+  the robot's ``length_limits``);
 - :mod:`~polycdpr.workspace.sweep`: :func:`sweep` and the classic
   :func:`twist_feasible_workspace`, :func:`wrench_feasible_workspace`,
   :func:`feasible_workspace`, :func:`dynamic_feasible_workspace`;
@@ -38,6 +40,7 @@ from polycdpr.workspace.conditions import (
     wrench_condition,
 )
 from polycdpr.workspace.design import DesignTable, design_sweep
+from polycdpr.workspace.length import LengthCondition, length_condition
 from polycdpr.workspace.poses import (
     MAX_GRID_POSES,
     LazyGrid,
@@ -65,6 +68,7 @@ __all__ = [
     "ConditionResult",
     "DesignTable",
     "LazyGrid",
+    "LengthCondition",
     "PoseGrid",
     "TwistCondition",
     "WorkspaceResult",
@@ -77,6 +81,7 @@ __all__ = [
     "grid",
     "grid_edges",
     "lazy_grid",
+    "length_condition",
     "orientation_grid",
     "sweep",
     "twist_condition",

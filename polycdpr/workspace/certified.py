@@ -27,7 +27,10 @@ with them works:
   is certified as the wrench condition of that set.  Where that set is an enclosure
   (enclosed velocity terms of a rotating platform) "feasible" stays rigorous and no
   box is called infeasible by this condition (a proof about the enclosure is none
-  about the set).
+  about the set);
+* any other condition brings its own box test, ``box_test(robot)``, with ``cost`` and
+  ``status(boxes, tol) -> (feasible, infeasible)`` over the enclosures of a block of
+  boxes (:func:`polycdpr.workspace.length_condition`: cable lengths).
 
 References
 ----------
@@ -803,7 +806,7 @@ class _FeasibleOnly:
 
 
 def _conditions(robot: Robot, conditions: Any, ori: Any, rb: Interval | None) -> list[Any]:
-    if any(hasattr(conditions, k) for k in ("rts", "rws", "accelerations")):
+    if any(hasattr(conditions, k) for k in ("rts", "rws", "accelerations", "box_test")):
         conditions = [conditions]
     try:
         items = list(conditions)
@@ -815,7 +818,9 @@ def _conditions(robot: Robot, conditions: Any, ori: Any, rb: Interval | None) ->
         raise InvalidInputError("conditions must hold at least one condition")
     specs: list[Any] = []
     for c in items:
-        if hasattr(c, "rts"):
+        if hasattr(c, "box_test"):  # a condition with its own box test (cable lengths)
+            specs.append(c.box_test(robot))
+        elif hasattr(c, "rts"):
             specs.append(_Twist.of(robot, c.rts, getattr(c, "acvs", None), rb))
         elif hasattr(c, "accelerations"):
             rws, exact = _dynamic_rws(robot, c, ori)
@@ -827,8 +832,9 @@ def _conditions(robot: Robot, conditions: Any, ori: Any, rb: Interval | None) ->
         else:
             raise InvalidInputError(
                 f"conditions: {type(c).__name__} is neither a twist condition (rts, acvs), "
-                "a wrench condition (rws, tensions, gravity) nor a dynamic condition "
-                "(accelerations, twists, tensions, gravity, external, g)"
+                "a wrench condition (rws, tensions, gravity), a dynamic condition "
+                "(accelerations, twists, tensions, gravity, external, g) nor one with "
+                "box_test(robot)"
             )
     return specs
 

@@ -583,6 +583,7 @@ def feasible_workspace(
     chunk_size: int = CHUNK_SIZE,
     progress: Progress | None = None,
     *,
+    lengths: bool = False,
     scheduler: Any = None,
     store: Any = None,
 ) -> WorkspaceResult:
@@ -606,6 +607,9 @@ def feasible_workspace(
         The backends of the two tests.
     tol, chunk_size, progress :
         As above (progress counts both tests: ``2 N`` steps).
+    lengths : bool
+        Also the cable lengths within ``robot.length_limits``
+        (:func:`~polycdpr.workspace.length_condition`, the third condition, ``"length"``).
     scheduler, store :
         As in :func:`sweep` (Dask, a resumable zarr store).
 
@@ -629,6 +633,10 @@ def feasible_workspace(
     conds: list[Condition] = [twist_condition(rts, acvs, method=twist_method, tol=tol),
              wrench_condition(rws, tensions, gravity=gravity, external_wrench=we,
                               method=wrench_method, tol=tol)]
+    if check_flag("lengths", lengths):
+        from polycdpr.workspace.length import length_condition
+
+        conds.append(length_condition(tol=tol))
     return sweep(robot, poses, conds, chunk_size=chunk_size,
                  progress=_legacy_progress(progress), scheduler=scheduler, store=store)
 
