@@ -189,7 +189,7 @@ class LengthCondition:
         excess = np.maximum(lim[:, 0] - L, L - lim[:, 1])  # (k, m)
         margin = -excess.max(axis=1)
         violations = excess > slack
-        feasible = ~violations.any(axis=1)
+        feasible: Bool = np.asarray(~violations.any(axis=1), dtype=np.bool_)
         return ConditionResult(feasible, margin, violations, self.method,
                                metrics={"cable_lengths": L} if self.lengths else {})
 
