@@ -85,6 +85,14 @@ PROGRESS_DELAY = 1.0
 #: backends that solve an optimisation problem per pose: small chunks, so that the bar
 #: moves (the vectorised backends keep large chunks for speed)
 SLOW_BACKENDS = frozenset({"lp", "tension-space", "conic"})
+#: the time a chunk of a slow backend's sweep is sized to take (from a measurement on a
+#: few poses): the bar then moves about every second even where poses take several times
+#: longer than the measured ones
+CHUNK_SECONDS = 0.25
+#: poses, spread over the sweep, on which the time per pose of a slow backend is measured
+PROBE_POSES = 4
+#: the largest chunk of a slow backend's sweep, and the smallest of a fast one's
+FAST_CHUNK = 4096
 #: the largest sweep ``workspace --cross-check`` runs with a slow backend (``--max-poses``)
 CROSS_CHECK_MAX_POSES = 2000
 #: violations printed by ``check`` (worst first)
@@ -473,6 +481,69 @@ def _progress(total: int, quiet: bool) -> tuple[Callable[[int, int], None] | Non
     return update, bar
 
 
+def _slow(twist_method: str | bool, wrench_method: str | bool) -> bool:
+    """Whether a sweep with these backends (False: that test is not run) solves a problem
+    per pose: a backend of :data:`SLOW_BACKENDS`, or a registered one that takes one pose
+    at a time."""
+    from polycdpr import twist, wrench
+
+    for registry, method in ((twist.BACKENDS, twist_method), (wrench.BACKENDS, wrench_method)):
+        if isinstance(method, str) and (method in SLOW_BACKENDS
+                                        or not registry.is_batched(method)):
+            return True
+    return False
+
+
+def _seconds_per_pose(robot: Any, positions: Any, orientation: Any, conds: Sequence[Any]
+                      ) -> float:
+    """The time every condition takes on the poses, per pose (s)."""
+    import time
+
+    start = time.perf_counter()
+    for c in conds:
+        c.evaluate(robot, positions, orientation)
+    return (time.perf_counter() - start) / max(len(positions), 1)
+
+
+def _chunk_size(robot: Any, poses: Any, conds: Sequence[Any], slow: bool) -> int:
+    """Poses per chunk of a sweep that shows a bar: for a slow backend, as many as take
+    about :data:`CHUNK_SECONDS` (measured on :data:`PROBE_POSES` poses spread over the
+    sweep), so that the bar moves about every second; for the vectorised backends, large
+    chunks (at least :data:`FAST_CHUNK`, a hundredth of the sweep), which they need to
+    be fast and still finish in well under a second."""
+    import numpy as np
+
+    from polycdpr.errors import PolycdprError
+
+    N = len(poses)
+    if not slow:
+        return max(FAST_CHUNK, N // 100)
+    k = np.unique(np.linspace(0, N - 1, min(N, PROBE_POSES)).round().astype(np.intp))
+    ori = poses.orientation if poses.orientations is None else np.asarray(poses.orientation)[k]
+    try:
+        t = _seconds_per_pose(robot, np.asarray(poses.positions)[k], ori, conds)
+    except PolycdprError:
+        return 16  # the sweep reports the error, naming the pose
+    return int(np.clip(CHUNK_SECONDS / max(t, 1e-9), 1, FAST_CHUNK))
+
+
+def _length_summary(robot: Any, ws: Any) -> list[str]:
+    """Which cables are too short or too long at how many poses of a sweep."""
+    import numpy as np
+
+    L = ws.metrics["cable_lengths"]
+    lim = np.asarray(robot.length_limits)
+    viol = ws.per_condition["length"].violations
+    parts = []
+    for i in range(robot.m):
+        short = int(np.count_nonzero(viol[:, i] & (L[:, i] < lim[i, 0])))
+        long_ = int(np.count_nonzero(viol[:, i] & (L[:, i] > lim[i, 1])))
+        parts += [f"cable {i + 1} too short ({short} poses)"] if short else []
+        parts += [f"cable {i + 1} too long ({long_} poses)"] if long_ else []
+    head = f"length limits: {', '.join(f'[{lo:g}, {hi:g}]' for lo, hi in lim)} m"
+    return [head] + ([f"  outside: {', '.join(parts)}"] if parts else [])
+
+
 def _write_results(path: Path, ws: Any, args: argparse.Namespace) -> None:
     """The per-pose results with their setting (:meth:`WorkspaceResult.save`), plus the
     command's options in the metadata (what was typed, e.g. the robot file's path)."""
@@ -631,15 +702,17 @@ def _run_cross_check(args: argparse.Namespace, r: Any, poses: Any, sets: dict[st
             if update is not None:
                 def step(done: int, _total: int, _base: int = i * n) -> None:
                     update(_base + done, n * len(runs))
-            chunk = max(16, n // 200) if step is not None else workspace.CHUNK_SIZE
-            common: dict[str, Any] = {"tol": args.tol, "chunk_size": chunk, "progress": step,
-                                      "method": method}
+            cond: Any
             if test == "twist":
-                results[test][method] = workspace.twist_feasible_workspace(
-                    r, poses, sets["rts"], sets["acvs"], **common)
+                cond = workspace.twist_condition(sets["rts"], sets["acvs"], method=method,
+                                                 tol=args.tol)
             else:
-                results[test][method] = workspace.wrench_feasible_workspace(
-                    r, poses, sets["rws"], sets["tensions"], **loads, **common)
+                cond = workspace.wrench_condition(sets["rws"], sets["tensions"], method=method,
+                                                  tol=args.tol, **loads)
+            chunk = workspace.CHUNK_SIZE if step is None else _chunk_size(
+                r, poses, [cond], _slow(test == "twist" and method, test == "wrench" and method))
+            results[test][method] = workspace.sweep(r, poses, cond, chunk_size=chunk,
+                                                    progress=step)
     finally:
         if bar is not None:
             bar.close()
@@ -702,19 +775,22 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     orientation = orientation_argument(r, args.orientation)
     spec = np.array([[a[0], a[-1], a.size] for a in axes])
     poses = workspace.grid(spec, orientation=orientation)
-    steps = len(poses) * (2 if do_twist and do_wrench else 1)
-    update, bar = _progress(steps, args.quiet)
-    if update is None or args.store is not None:
-        # a store's chunks must not depend on whether a terminal shows a bar (resume)
-        chunk = workspace.CHUNK_SIZE
-    elif (do_twist and t_method in SLOW_BACKENDS) or (do_wrench and w_method in SLOW_BACKENDS):
-        chunk = max(16, len(poses) // 200)
-    else:
-        chunk = max(4096, len(poses) // 100)
-    common: dict[str, Any] = {"tol": args.tol, "chunk_size": chunk, "progress": update,
-                              "store": args.store}
     loads: dict[str, Any] = {"gravity": uses_gravity(args),
                              "external_wrench": constant_wrench(r, args)} if do_wrench else {}
+    conds: list[Any] = []
+    if do_twist:
+        conds.append(workspace.twist_condition(rts, acvs, method=t_method, tol=args.tol))
+    if do_wrench:
+        conds.append(workspace.wrench_condition(rws, tensions, method=w_method, tol=args.tol,
+                                                **loads))
+    lengths = r.length_limits is not None
+    if lengths:  # a robot file with length_limits: poses outside them are infeasible
+        conds.append(workspace.length_condition(tol=args.tol))
+    update, bar = _progress(len(poses) * len(conds), args.quiet)
+    # a store's chunks must not depend on whether a terminal shows a bar (resume)
+    chunk = workspace.CHUNK_SIZE if update is None or args.store is not None else \
+        _chunk_size(r, poses, conds, _slow(do_twist and t_method, do_wrench and w_method))
+    common: dict[str, Any] = {"chunk_size": chunk, "progress": update, "store": args.store}
     cluster = None
     if args.workers is not None:
         if args.workers < 1:
@@ -727,18 +803,7 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     elif args.scheduler is not None:
         common["scheduler"] = args.scheduler
     try:
-        if do_twist and do_wrench:
-            ws = workspace.feasible_workspace(
-                r, poses, rts, rws, acvs, tensions,
-                twist_method=t_method, wrench_method=w_method, **loads, **common,
-            )
-        elif do_wrench:
-            ws = workspace.wrench_feasible_workspace(
-                r, poses, rws, tensions, method=w_method, **loads, **common,
-            )
-        else:
-            ws = workspace.twist_feasible_workspace(r, poses, rts, acvs, method=t_method,
-                                                    **common)
+        ws = workspace.sweep(r, poses, conds, **common)
     except ZeroLengthCableError as exc:
         where = ", ".join(f"{v + 0.0:g}" for v in np.asarray(poses.positions)[exc.pose])
         raise CommandError(
@@ -767,16 +832,19 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     if do_wrench:
         out.write(f"RWS:    {_describe_rws(rws, r)}\ntensions: {describe_set(tensions)} N\n")
         out.write(f"external: {external_text(r, args, per_pose=True)}\n")
-    if do_twist and do_wrench:
-        for test in ("twist", "wrench"):
-            ok = ws.metrics[f"{test}_feasible"] > 0.5
+    if len(conds) > 1:
+        for test, res in ws.per_condition.items():
+            ok = res.feasible
             out.write(f"{test} feasible: {ok.mean():.4f} ({int(ok.sum())} of {len(ws)})\n")
+    if lengths:
+        for line in _length_summary(r, ws):
+            out.write(line + "\n")
     out.write(f"feasible fraction: {ws.fraction:.4f} ({int(ws.feasible.sum())} of {len(ws)})\n")
     sizes = ", ".join(str(c.size) for c in comps[:10]) + (", ..." if len(comps) > 10 else "")
     out.write(f"connected components: {len(comps)}" + (f" (sizes {sizes})" if comps else "")
               + "\n")
     if do_wrench:
-        wm = ws.metrics["wrench_margin"] if do_twist else ws.margin
+        wm = ws.per_condition["wrench"].margin
         unit = {"wrench-space": f"capacity margin, {_margin_units(r)}",
                 "tension-space": "tension margin, N"}.get(w_method, f"{w_method} margin")
         out.write(f"wrench margin: min {wm.min() + 0.0:.6g}, max {wm.max() + 0.0:.6g} ({unit})\n")
@@ -801,7 +869,8 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         sets += [f"orientation {_orientation_text(orientation)}"] if orientation is not None \
             else []
         what = ("twist and wrench" if do_twist and do_wrench else "wrench" if do_wrench
-                else "twist") + " feasible workspace"
+                else "twist") + " feasible workspace" + (
+                    " within the cable length limits" if lengths else "")
         title = "\n".join([f"{r.name}: {what}", *textwrap.wrap("; ".join(sets), 100)])
         if r.dp == 3:
             try:
@@ -810,12 +879,12 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
             except ImportError as exc:
                 raise CommandError(f"--plot-3d: {exc}") from None
         else:
-            if do_twist and do_wrench:
-                masks = {"twist": ws.reshape(ws.metrics["twist_feasible"] > 0.5).T,
-                         "wrench": ws.reshape(ws.metrics["wrench_feasible"] > 0.5).T,
-                         "twist and wrench": ws.reshape().T}
-                fields = {"twist": ws.metrics["twist_margin"],
-                          "wrench": ws.metrics["wrench_margin"], "twist and wrench": ws.margin}
+            if len(conds) > 1:
+                names = list(ws.per_condition)
+                masks = {k: ws.reshape(v.feasible).T for k, v in ws.per_condition.items()}
+                fields = {k: v.margin for k, v in ws.per_condition.items()}
+                both = ", ".join(names[:-1]) + " and " + names[-1]
+                masks[both], fields[both] = ws.reshape().T, ws.margin
             elif do_wrench:
                 masks = {_panel_label(tensions, "tension limits", "N"): ws.reshape().T}
                 fields = dict.fromkeys(masks, ws.margin)

@@ -773,6 +773,8 @@ def test_progress_bar_by_time_on_a_small_slow_sweep(
     # once the delay has passed (0 here, so that the test does not wait a second)
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     monkeypatch.setattr(cli, "PROGRESS_DELAY", 0.0)
+    # poses that take 0.1 s each: chunks of CHUNK_SECONDS / 0.1 s = 2 poses
+    monkeypatch.setattr(cli, "_seconds_per_pose", lambda *a: 0.1)
     seen: list[int] = []
     make = cli._progress
 
@@ -790,8 +792,8 @@ def test_progress_bar_by_time_on_a_small_slow_sweep(
     assert cli.main(_SMALL_LP_SWEEP) == 0
     err = capsys.readouterr().err
     assert "/30.0" in err and "pose/s" in err
-    # an LP sweep moves the bar in small chunks, up to every pose
-    assert len(seen) >= 2 and seen[-1] == 30
+    # an LP sweep moves the bar in chunks sized by the time per pose
+    assert seen == list(range(2, 31, 2))
 
 
 def test_progress_bar_waits_for_its_delay_and_a_terminal(
