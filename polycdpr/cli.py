@@ -161,6 +161,28 @@ def _violation_text(v: Any) -> str:
     return f"{what} exceeded by {v.excess:.6g} m/s at required twist ({twist_})"
 
 
+def _length_lines(robot: Any, position: Any, orientation: Any, tol: float | None
+                  ) -> tuple[bool, list[str]]:
+    """Whether the pose keeps every cable within the robot's ``length_limits`` (True
+    without limits), and the report lines: the lengths, and each cable outside."""
+    import numpy as np
+
+    from polycdpr import workspace
+    from polycdpr.workspace.length import cable_length_text
+
+    if getattr(robot, "length_limits", None) is None:
+        return True, []
+    lc = workspace.length_condition(tol=tol)
+    res = lc.evaluate(robot, np.asarray(position)[None], orientation)
+    L, lim = res.metrics["cable_lengths"][0], lc.limits(robot)
+    ok = bool(res.feasible[0])
+    lines = ["lengths: " + ", ".join(f"cable {i + 1}: {v:.6g}" for i, v in enumerate(L)) + " m",
+             f"length limits: {'within' if ok else 'NOT within'}, margin {res.margin[0]:.6g} m"]
+    lines += [f"  violation: {cable_length_text(int(i), L[i], *lim[i])}"
+              for i in np.flatnonzero(np.asarray(res.violations)[0])]
+    return ok, lines
+
+
 def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
     from polycdpr import twist
     from polycdpr.cli_parse import parse_pose
@@ -192,7 +214,10 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
         out.write(f"  violation: {_violation_text(v)}\n")
     if len(res.violations) > len(shown):
         out.write(f"  ... and {len(res.violations) - len(shown)} more violations\n")
-    return 0 if res else 1
+    lengths_ok, lines = _length_lines(r, position, orientation, args.tol)
+    for line in lines:
+        out.write(line + "\n")
+    return 0 if res and lengths_ok else 1
 
 
 # --------------------------------------------------------------------------- wrench
@@ -398,7 +423,10 @@ def _cmd_wrench(args: argparse.Namespace, out: TextIO) -> int:
                                        for i, t in enumerate(dist.tensions)) + " N\n")
         else:
             out.write(f"  none: {dist.reason}\n")
-    return 0 if res else 1
+    lengths_ok, lines = _length_lines(r, position, orientation, args.tol)
+    for line in lines:
+        out.write(line + "\n")
+    return 0 if res and lengths_ok else 1
 
 
 # --------------------------------------------------------------------------- workspace

@@ -24,7 +24,7 @@ from polycdpr.errors import InvalidInputError
 from polycdpr.robot.protocol import Robot
 from polycdpr.workspace.conditions import ConditionResult
 
-__all__ = ["LengthCondition", "length_condition", "length_reasons"]
+__all__ = ["LengthCondition", "cable_length_text", "length_condition", "length_reasons"]
 
 Array = NDArray[np.float64]
 Bool = NDArray[np.bool_]
@@ -77,6 +77,21 @@ def _pair(x: float, y: float) -> tuple[str, str]:
     return f"{x:.17g}", f"{y:.17g}"
 
 
+def cable_length_text(cable: int, length: float, lo: float, hi: float) -> str:
+    """Why one cable (counted from 0) is outside its limits, for a person (from 1):
+    ``"cable 3 too long: 6.2 m > 6 m"``; the digits tell the length from the limit.
+
+    Examples
+    --------
+    >>> cable_length_text(0, 0.2, 0.5, 6.0)
+    'cable 1 too short: 0.2 m < 0.5 m'
+    """
+    short = length < lo
+    x, y = _pair(float(length), float(lo if short else hi))
+    what, sign = ("short", "<") if short else ("long", ">")
+    return f"cable {cable + 1} too {what}: {x} m {sign} {y} m"
+
+
 def length_reasons(lengths: ArrayLike, limits: ArrayLike, infeasible: ArrayLike) -> list[str]:
     """Why the poses break their length limits, for a person.
 
@@ -108,10 +123,7 @@ def length_reasons(lengths: ArrayLike, limits: ArrayLike, infeasible: ArrayLike)
     # strings only for the poses a person is shown
     for k in np.flatnonzero(np.asarray(infeasible, dtype=bool)).tolist():
         c = int(np.argmax(excess[k]))
-        short = bool(L[k, c] < lo[c])
-        x, y = _pair(float(L[k, c]), float(lo[c] if short else hi[c]))
-        out[k] = (f"cable {c + 1} too {'short' if short else 'long'}: "
-                  f"{x} m {'<' if short else '>'} {y} m")
+        out[k] = cable_length_text(c, float(L[k, c]), float(lo[c]), float(hi[c]))
     return out
 
 

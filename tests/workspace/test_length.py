@@ -286,3 +286,117 @@ def test_the_condition_follows_the_protocol() -> None:
     assert isinstance(lc, workspace.Condition)
     assert (lc.name, lc.units, lc.constraint, lc.metric_names) == \
         ("length", "m", "cable", ("cable_lengths",))
+
+
+def test_dask_sweep_with_lengths_is_the_local_one(planar: CableRobot) -> None:
+    pytest.importorskip("dask")
+    g = workspace.grid(REGION2, [10, 8])
+    lc = workspace.length_condition()
+    a = workspace.sweep(planar, g, lc, chunk_size=25)
+    b = workspace.sweep(planar, g, lc, chunk_size=25, scheduler="threads")
+    np.testing.assert_array_equal(a.feasible, b.feasible)
+    np.testing.assert_array_equal(a.margin, b.margin)
+    np.testing.assert_array_equal(a.metrics["cable_lengths"], b.metrics["cable_lengths"])
+
+
+# --------------------------------------------------------------------------- command line
+
+
+@pytest.fixture(scope="module")
+def cogiro_file(cogiro: CableRobot, tmp_path_factory: pytest.TempPathFactory) -> str:
+    path = tmp_path_factory.mktemp("robots") / "cogiro-limited.toml"
+    path.write_text(cogiro.to_toml(), encoding="utf-8")
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def planar_file(planar: CableRobot, tmp_path_factory: pytest.TempPathFactory) -> str:
+    path = tmp_path_factory.mktemp("robots") / "planar-limited.toml"
+    path.write_text(planar.to_toml(), encoding="utf-8")
+    return str(path)
+
+
+def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    from polycdpr import cli
+
+    status = cli.main(argv)
+    out, err = capsys.readouterr()
+    assert err == ""
+    return status, out
+
+
+def test_check_reports_the_lengths_and_the_cable_too_long(
+        cogiro: CableRobot, cogiro_file: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert load_robot(cogiro_file).length_limits.tolist() == cogiro.length_limits.tolist()
+    status, out = _run(["check", cogiro_file, "--pose", "0,0,2,0,0,0", "--rts", "0.1,0.05"],
+                       capsys)
+    assert status == 0, out
+    assert "length limits: within" in out
+    L = brute_lengths(cogiro, np.array([[0.0, 0.0, 2.0]]), None)[0]
+    (line,) = [ln for ln in out.splitlines() if ln.startswith("lengths: ")]
+    assert [float(v.split(": ")[1].split(" ")[0]) for v in line[9:].split(", ")] == \
+        pytest.approx(L, rel=1e-6)
+    # at (3, 2, 1) cable 1 is 13.47 m long, over its 12.5 m
+    status, out = _run(["check", cogiro_file, "--pose", "3,2,1,0,0,0", "--rts", "0.1,0.05"],
+                       capsys)
+    L = brute_lengths(cogiro, np.array([[3.0, 2.0, 1.0]]), None)[0]
+    lim = cogiro.length_limits
+    broken = np.flatnonzero(L > lim[:, 1])
+    assert status == 1 and broken.size
+    assert "length limits: NOT within" in out
+    for i in broken:
+        assert f"  violation: cable {i + 1} too long: {L[i]:.4g} m > {lim[i, 1]:.4g} m" in out
+    assert "twist feasible, margin" in out  # the twist verdict itself is still reported
+
+
+def test_wrench_command_marks_the_pose_infeasible(
+        cogiro_file: str, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["wrench", cogiro_file, "--rws", "0", "--gravity"]
+    status, out = _run([*argv, "--pose", "0,0,2,0,0,0"], capsys)
+    assert status == 0 and "length limits: within" in out
+    status, out = _run([*argv, "--pose", "3,2,1,0,0,0"], capsys)
+    assert status == 1 and "too long" in out and "wrench feasible" in out
+
+
+def test_workspace_includes_the_length_limits(
+        planar: CableRobot, planar_file: str, tmp_path: object,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    from pathlib import Path
+
+    npz = Path(str(tmp_path)) / "ws.npz"
+    status, out = _run(["workspace", planar_file, "--rts", "0.5", "--grid", "12x9",
+                        "--out", str(npz)], capsys)
+    assert status == 0, out
+    ws = workspace.WorkspaceResult.load(npz)
+    assert ws.kind == "twist+length"
+    L = brute_lengths(planar, ws.positions, None)
+    _, viol, feas = brute_verdict(L, planar.length_limits, robot_slack(planar))
+    assert 0 < feas.sum() < feas.size
+    J = planar.jacobian(ws.positions)
+    from polycdpr import twist
+
+    tw = twist.twist_feasible(J, RTS2, Box([-1.3] * 3, [1.3] * 3)).feasible
+    np.testing.assert_array_equal(ws.feasible, feas & tw)
+    assert f"length feasible: {feas.mean():.4f} ({int(feas.sum())} of {feas.size})" in out
+    assert f"feasible fraction: {(feas & tw).mean():.4f}" in out
+    short = int(np.count_nonzero(viol[:, 0] & (L[:, 0] < 0.6)))
+    long_ = int(np.count_nonzero(viol[:, 0] & (L[:, 0] > 2.6)))
+    assert "length limits: [0.6, 2.6], [0.6, 2.6], [0.6, 2.6] m" in out
+    assert (f"cable 1 too short ({short} poses)" in out) == (short > 0)
+    assert f"cable 1 too long ({long_} poses)" in out
+    # the bundled robot, without length limits: no length condition, no length lines
+    status, out = _run(["workspace", "paper-planar", "--rts", "0.5", "--grid", "12x9"], capsys)
+    assert status == 0 and "length" not in out
+
+
+@pytest.mark.slow
+def test_workspace_plot_with_lengths(planar_file: str, tmp_path: object,
+                                     capsys: pytest.CaptureFixture[str]) -> None:
+    from pathlib import Path
+
+    png = Path(str(tmp_path)) / "ws.png"
+    status, out = _run(["workspace", planar_file, "--twist", "--wrench", "--rts", "0.5",
+                        "--rws", "5", "--grid", "12x9", "--plot", str(png)], capsys)
+    assert status == 0, out
+    assert png.stat().st_size > 10_000
+    assert "twist feasible:" in out and "wrench feasible:" in out and "length feasible:" in out
