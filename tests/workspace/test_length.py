@@ -3,6 +3,8 @@ norms of a_i - p - R b_i, sweeps with other conditions, certification, bad input
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -20,7 +22,7 @@ RWS2 = Box([-5.0, -5.0], [5.0, 5.0])
 REGION2 = np.array([[0.1, 3.4], [0.1, 2.4]])
 
 
-def with_limits(robot: CableRobot, limits: object) -> CableRobot:
+def with_limits(robot: CableRobot, limits: Any) -> CableRobot:
     return CableRobot(robot.exit_points, robot.attachment_points, robot.motion_pattern,
                       robot.velocity_limits, robot.tension_limits, name=robot.name,
                       mass=robot.mass, com=robot.com, inertia=robot.inertia,
@@ -42,7 +44,12 @@ def cogiro() -> CableRobot:
     return with_limits(r, lim)
 
 
-def brute_lengths(robot: CableRobot, P: np.ndarray, R: np.ndarray | None) -> np.ndarray:
+def lim_of(robot: CableRobot) -> np.ndarray:
+    assert robot.length_limits is not None
+    return robot.length_limits
+
+
+def brute_lengths(robot: CableRobot, P: Any, R: np.ndarray | None) -> np.ndarray:
     """||a_i - p - R b_i|| cable by cable, pose by pose, with plain numpy."""
     a, b = robot.exit_points, robot.attachment_points
     out = np.empty((P.shape[0], robot.m))
@@ -53,8 +60,7 @@ def brute_lengths(robot: CableRobot, P: np.ndarray, R: np.ndarray | None) -> np.
     return out
 
 
-def brute_verdict(L: np.ndarray, lim: np.ndarray, slack: float
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def brute_verdict(L: np.ndarray, lim: np.ndarray, slack: float) -> tuple[Any, Any, Any]:
     margin = np.array([min(min(L[k, i] - lim[i, 0], lim[i, 1] - L[k, i])
                            for i in range(L.shape[1])) for k in range(L.shape[0])])
     viol = (L < lim[:, 0] - slack) | (L > lim[:, 1] + slack)
@@ -73,7 +79,7 @@ def test_spatial_lengths_margins_and_violations_are_the_brute_force_ones(
     R = Rotation.from_euler("xyz", rng.uniform(-0.3, 0.3, size=(400, 3))).as_matrix()
     res = workspace.length_condition().evaluate(cogiro, P, R)
     L = brute_lengths(cogiro, P, R)
-    margin, viol, feas = brute_verdict(L, cogiro.length_limits, robot_slack(cogiro))
+    margin, viol, feas = brute_verdict(L, lim_of(cogiro), robot_slack(cogiro))
     assert 0 < feas.sum() < feas.size  # both verdicts occur
     np.testing.assert_allclose(res.metrics["cable_lengths"], L, rtol=1e-13, atol=0.0)
     np.testing.assert_allclose(res.margin, margin, rtol=0.0, atol=1e-12)
@@ -120,7 +126,7 @@ def test_a_length_on_its_limit_is_inside_and_beyond_the_slack_is_outside() -> No
     P = np.array([[3.0, 0.0], [3.0 + 0.5 * slack, 0.0], [3.0 + 4 * slack, 0.0]])
     res = lc.evaluate(robot, P, None)
     assert res.feasible.tolist() == [True, True, False]
-    assert res.violations[2].tolist() == [True, False, False]
+    assert res.violations is not None and res.violations[2].tolist() == [True, False, False]
     assert res.margin[0] == 0.0 and res.margin[2] < 0.0
     assert res.metrics == {} and lc.metric_names == ()
     # a looser tolerance accepts the third pose
@@ -170,13 +176,13 @@ def test_sweep_with_the_twist_condition_is_the_conjunction(planar: CableRobot) -
     np.testing.assert_array_equal(ws.metrics["length_margin"], alone.margin)
     np.testing.assert_allclose(ws.margin, np.minimum(twist_ws.margin / 1.3, alone.margin / 2.6))
     L = brute_lengths(planar, g.positions, None)
-    margin, viol, feas = brute_verdict(L, planar.length_limits, robot_slack(planar))
+    margin, viol, feas = brute_verdict(L, lim_of(planar), robot_slack(planar))
     np.testing.assert_array_equal(alone.feasible, feas)
     np.testing.assert_array_equal(alone.violations, viol)
     np.testing.assert_allclose(alone.margin, margin, atol=1e-12)
     assert "length: most often broken cable" in str(alone)
     meta = {c["name"]: c for c in ws.metadata["conditions"]}
-    assert meta["length"]["length_limits"] == planar.length_limits.tolist()
+    assert meta["length"]["length_limits"] == lim_of(planar).tolist()
     assert meta["length"]["length_limits_from"] == "robot.length_limits"
 
 
@@ -253,7 +259,7 @@ def test_margin_sign_and_verdict_agree(points: list[tuple[float, float]]) -> Non
     res = workspace.length_condition().evaluate(robot, np.array(points), None)
     slack = robot_slack(robot)
     assert ((res.margin >= -slack) == res.feasible).all()
-    assert (res.violations.any(axis=1) == ~res.feasible).all()
+    assert res.violations is not None and (res.violations.any(axis=1) == ~res.feasible).all()
 
 
 def test_bad_input(planar: CableRobot) -> None:
@@ -327,7 +333,7 @@ def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]
 
 def test_check_reports_the_lengths_and_the_cable_too_long(
         cogiro: CableRobot, cogiro_file: str, capsys: pytest.CaptureFixture[str]) -> None:
-    assert load_robot(cogiro_file).length_limits.tolist() == cogiro.length_limits.tolist()
+    assert lim_of(load_robot(cogiro_file)).tolist() == lim_of(cogiro).tolist()
     status, out = _run(["check", cogiro_file, "--pose", "0,0,2,0,0,0", "--rts", "0.1,0.05"],
                        capsys)
     assert status == 0, out
@@ -340,7 +346,7 @@ def test_check_reports_the_lengths_and_the_cable_too_long(
     status, out = _run(["check", cogiro_file, "--pose", "3,2,1,0,0,0", "--rts", "0.1,0.05"],
                        capsys)
     L = brute_lengths(cogiro, np.array([[3.0, 2.0, 1.0]]), None)[0]
-    lim = cogiro.length_limits
+    lim = lim_of(cogiro)
     broken = np.flatnonzero(L > lim[:, 1])
     assert status == 1 and broken.size
     assert "length limits: NOT within" in out
@@ -369,8 +375,9 @@ def test_workspace_includes_the_length_limits(
     assert status == 0, out
     ws = workspace.WorkspaceResult.load(npz)
     assert ws.kind == "twist+length"
+    assert ws.positions is not None
     L = brute_lengths(planar, ws.positions, None)
-    _, viol, feas = brute_verdict(L, planar.length_limits, robot_slack(planar))
+    _, viol, feas = brute_verdict(L, lim_of(planar), robot_slack(planar))
     assert 0 < feas.sum() < feas.size
     J = planar.jacobian(ws.positions)
     from polycdpr import twist
