@@ -552,7 +552,9 @@ def _chunk_size(robot: Any, poses: Any, conds: Sequence[Any], slow: bool) -> int
         t = _seconds_per_pose(robot, np.asarray(poses.positions)[k], ori, conds)
     except PolycdprError:
         return 16  # the sweep reports the error, naming the pose
-    return int(np.clip(CHUNK_SECONDS / max(t, 1e-9), 1, FAST_CHUNK))
+    if not t > 0.0:  # faster than the clock's resolution
+        return FAST_CHUNK
+    return int(np.clip(CHUNK_SECONDS / t, 1, FAST_CHUNK))
 
 
 def _length_summary(robot: Any, ws: Any) -> list[str]:
