@@ -72,6 +72,7 @@ from polycdpr.cli_common import (
     wrench_sets,
 )
 from polycdpr.cli_design import DESIGN_SUBCOMMANDS
+from polycdpr.cli_result import RESULT_SUBCOMMANDS, capacity_figure, capacity_text
 from polycdpr.errors import PolycdprError
 
 # numpy and the analysis modules are imported inside the commands: '--help' and
@@ -427,6 +428,14 @@ def _add_workspace(sub: Any) -> None:
     p.add_argument("--plot", metavar="FILE",
                    help="write a picture of the workspace (.png, .pdf or .svg): a map for a "
                    "planar robot, a grid of z slices for a spatial one")
+    p.add_argument(
+        "--capacity", action="store_true",
+        help="also map the capacity: the twist capacity (the largest feasible scale of the "
+        "RTS, saved as the metric 'capacity', >= 1 where twist feasible) and, with --wrench, "
+        "the wrench capacity margin (which is the wrench-space margin itself); printed as a "
+        "range and, with --plot, drawn as a map or slices on the capacity scale (the twist "
+        "capacity's when both tests run)",
+    )
     p.add_argument("--plot-3d", action="store_true",
                    help="with --plot on a spatial robot: a 3-D view of the boundary of the "
                    "feasible region (needs scikit-image) instead of slices")
@@ -697,6 +706,12 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         raise CommandError("--plot-3d chooses the kind of --plot: give --plot FILE too")
     if args.plot_3d and r.dp != 3:
         raise CommandError("--plot-3d draws spatial workspaces (this robot is planar)")
+    if args.capacity and do_wrench and w_method != "wrench-space":
+        raise CommandError(f"--capacity: the wrench capacity margin is the margin of the "
+                           f"wrench-space backend: drop --wrench-method {w_method}")
+    if args.capacity and args.plot_3d:
+        raise CommandError("--capacity maps the capacity on slices; --plot-3d draws only "
+                           "the boundary of the feasible region: drop one of them")
     bounds = r.workspace_bounds if r.workspace_bounds is not None else grid_bounds(r, args.grid)
     axes = parse_grid(args.grid, r.dp, bounds, "--grid")
     orientation = orientation_argument(r, args.orientation)
@@ -726,19 +741,16 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         common["scheduler"] = cluster.scheduler_address
     elif args.scheduler is not None:
         common["scheduler"] = args.scheduler
+    conditions: list[Any] = []
+    if do_twist:
+        conditions.append(workspace.twist_condition(rts, acvs, method=t_method, tol=args.tol,
+                                                    capacity=args.capacity))
+    if do_wrench:
+        conditions.append(workspace.wrench_condition(rws, tensions, method=w_method,
+                                                     tol=args.tol, **loads))
+    sweep_options = {k: v for k, v in common.items() if k != "tol"}
     try:
-        if do_twist and do_wrench:
-            ws = workspace.feasible_workspace(
-                r, poses, rts, rws, acvs, tensions,
-                twist_method=t_method, wrench_method=w_method, **loads, **common,
-            )
-        elif do_wrench:
-            ws = workspace.wrench_feasible_workspace(
-                r, poses, rws, tensions, method=w_method, **loads, **common,
-            )
-        else:
-            ws = workspace.twist_feasible_workspace(r, poses, rts, acvs, method=t_method,
-                                                    **common)
+        ws = workspace.sweep(r, poses, conditions, **sweep_options)
     except ZeroLengthCableError as exc:
         where = ", ".join(f"{v + 0.0:g}" for v in np.asarray(poses.positions)[exc.pose])
         raise CommandError(
@@ -779,11 +791,14 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         wm = ws.metrics["wrench_margin"] if do_twist else ws.margin
         unit = {"wrench-space": f"capacity margin, {_margin_units(r)}",
                 "tension-space": "tension margin, N"}.get(w_method, f"{w_method} margin")
-        out.write(f"wrench margin: min {wm.min() + 0.0:.6g}, max {wm.max() + 0.0:.6g} ({unit})\n")
+        what = "wrench capacity margin" if args.capacity else "wrench margin"
+        out.write(f"{what}: min {wm.min() + 0.0:.6g}, max {wm.max() + 0.0:.6g} ({unit})\n")
     if do_twist:
         out.write("max MRCV: " + ", ".join(f"cable {i + 1}: {v:.6g}"
                                            for i, v in enumerate(ws.mrcv.max(axis=0)))
                   + " m/s\n")
+    if args.capacity and do_twist:
+        out.write(capacity_text(ws.metrics["capacity"]) + "\n")
     for line in agreement:
         out.write(line + "\n")
     if out_path is not None:
@@ -802,8 +817,12 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
             else []
         what = ("twist and wrench" if do_twist and do_wrench else "wrench" if do_wrench
                 else "twist") + " feasible workspace"
+        if args.capacity:
+            what = "twist capacity" if do_twist else "wrench capacity margin"
         title = "\n".join([f"{r.name}: {what}", *textwrap.wrap("; ".join(sets), 100)])
-        if r.dp == 3:
+        if args.capacity:
+            fig = capacity_figure(ws, r, do_twist, title, _margin_units(r, short=True))
+        elif r.dp == 3:
             try:
                 fig = plot_spatial.plot_workspace(
                     ws, r, "3d" if args.plot_3d else "slices", title=title)
@@ -933,7 +952,7 @@ def _cmd_convert(args: argparse.Namespace, out: TextIO) -> int:
 #: the subcommands, in the order of ``--help``; each registers its own parser
 SUBCOMMANDS: list[Callable[[Any], None]] = [
     _add_paper, _add_robots, _add_show, _add_check, _add_wrench, _add_workspace, _add_convert,
-    *DESIGN_SUBCOMMANDS,
+    *DESIGN_SUBCOMMANDS, *RESULT_SUBCOMMANDS,
 ]
 
 

@@ -304,8 +304,9 @@ def _complete(
 class TwistCondition:
     """Twist feasibility: the RTS is producible within the ACVS (seed paper, eq. (7)).
 
-    Build it with :func:`twist_condition`.  ``evaluate`` returns the margin in m/s and
-    ``metrics["mrcv"]`` (k, m), the maximum required cable velocity of each cable.
+    Build it with :func:`twist_condition`.  ``evaluate`` returns the margin in m/s,
+    ``metrics["mrcv"]`` (k, m), the maximum required cable velocity of each cable, and
+    with ``capacity=True`` ``metrics["capacity"]`` (k,), the twist capacity.
     """
 
     rts: ConvexSet
@@ -316,10 +317,11 @@ class TwistCondition:
     name: str = "twist"
     units: str = "m/s"
     use_kernels: bool = True
+    capacity: bool = False
 
     @property
     def metric_names(self) -> tuple[str, ...]:
-        return ("mrcv",) if self.mrcv else ()
+        return (("mrcv",) if self.mrcv else ()) + (("capacity",) if self.capacity else ())
 
     @property
     def constraint(self) -> str:
@@ -344,7 +346,9 @@ class TwistCondition:
         Jacobians ``robot.jacobian`` (k, m, n) and the public calls.
         """
         acvs = self.limits(robot)
-        if self.use_kernels and USE_KERNELS and self.method == "cable-space":
+        # the capacity needs the Jacobians, which the kernel never forms
+        if self.use_kernels and USE_KERNELS and self.method == "cable-space" \
+                and not self.capacity:
             res = self._by_kernel(robot, positions, orientation, acvs)
             if res is not None:
                 return res
@@ -364,6 +368,9 @@ class TwistCondition:
                                                         tol=self.tol))
             if self.mrcv:
                 metrics["mrcv"] = _twist.max_required_cable_velocity(J, self.rts)
+        if self.capacity:
+            metrics["capacity"] = np.asarray(_twist.twist_capacity(J, self.rts, acvs),
+                                             dtype=np.float64)
         return ConditionResult(res.feasible, res.margin, res.violations, res.method,
                                metrics=metrics)
 
@@ -422,7 +429,7 @@ class TwistCondition:
     def describe(self, robot: Robot) -> dict[str, Any]:
         acvs = self.limits(robot)
         return {"name": self.name, "kind": "twist", "method": self.method, "mrcv": self.mrcv,
-                "units": self.units, "constraint": self.constraint, "tol": self.tol,
+                "capacity": self.capacity, "units": self.units, "constraint": self.constraint, "tol": self.tol,
                 "rts": describe_set(self.rts), "acvs": describe_set(acvs),
                 "acvs_from": "robot.velocity_limits" if self.acvs is None else "argument"}
 
@@ -581,6 +588,7 @@ class WrenchCondition:
 def twist_condition(
     rts: ConvexSet, acvs: ConvexSet | None = None, method: str = "cable-space",
     tol: float | None = None, *, mrcv: bool = True, use_kernels: bool = True,
+    capacity: bool = False,
 ) -> TwistCondition:
     """The twist feasibility condition: the RTS can be produced within the ACVS.
 
@@ -603,6 +611,12 @@ def twist_condition(
         Evaluate with the fused numba kernel where it applies (the default; the same
         verdicts and violations as the numpy path, margins and MRCVs to 1e-12 of the
         pose's scale).  False: the numpy path alone.
+    capacity : bool
+        Also give the twist capacity, the largest scale ``s`` with ``s·RTS`` feasible
+        (``metrics["capacity"]`` (N,), :func:`polycdpr.twist.twist_capacity`; ``inf``
+        where no cable limit sees the RTS, ``-inf`` where no scale is feasible); needs
+        a polyhedral ACVS, and takes the numpy path (the kernel does not form the
+        Jacobians).
 
     Returns
     -------
@@ -611,7 +625,9 @@ def twist_condition(
     Algorithm
     ---------
     :func:`polycdpr.twist.twist_feasible` on the batched Jacobians of each chunk (seed
-    paper, eqs. (7) and (14)), and the MRCV of :func:`polycdpr.twist.max_required_cable_velocity`.
+    paper, eqs. (7) and (14)), the MRCV of :func:`polycdpr.twist.max_required_cable_velocity`
+    and the capacity of :func:`polycdpr.twist.twist_capacity` (ratios of the ACVS bounds
+    to the support values of the RTS along the rows).
 
     Examples
     --------
@@ -627,7 +643,8 @@ def twist_condition(
     if acvs is not None:
         _check_set("acvs", acvs)
     return TwistCondition(rts, acvs, method, _check_tol(tol), check_flag("mrcv", mrcv),
-                          use_kernels=check_flag("use_kernels", use_kernels))
+                          use_kernels=check_flag("use_kernels", use_kernels),
+                          capacity=check_flag("capacity", capacity))
 
 
 def wrench_condition(

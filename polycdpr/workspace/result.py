@@ -159,7 +159,7 @@ class WorkspaceResult:
         often; cables are counted from 1, other constraints (``facet [4]``) by their
         column in ``violations`` (from 0)."""
         robot = self.metadata.get("robot", {}) if isinstance(self.metadata, Mapping) else {}
-        shape = " x ".join(str(k) for k in self.grid.shape) + " grid" \
+        shape = "poses on a " + " x ".join(str(k) for k in self.grid.shape) + " grid" \
             if self.grid is not None else "poses"
         lines = [f"{self.kind or 'workspace'} workspace"
                  + (f" of {robot['name']}" if robot.get("name") else "")
@@ -184,6 +184,15 @@ class WorkspaceResult:
                 lines.append(f"{name}: most often broken " + ", ".join(
                     (f"cable {i + 1}" if what == "cable" else f"{what} [{i}]")
                     + f" ({int(counts[i])} poses)" for i in worst))
+        if "capacity" in self.metrics and len(self):
+            cap = np.asarray(self.metrics["capacity"], dtype=np.float64)
+            finite = cap[np.isfinite(cap)]
+            lines.append("twist capacity: " + (
+                f"[{finite.min() + 0.0:.4g}, {finite.max() + 0.0:.4g}]" if finite.size
+                else "no finite value")
+                + "".join(f", {what} at {int(np.count_nonzero(cap == v))} poses"
+                          for v, what in ((np.inf, "unbounded"), (-np.inf, "no feasible scale"))
+                          if np.any(cap == v)) + " x RTS")
         if "mrcv" in self.metrics and len(self):
             lines.append("max MRCV: " + ", ".join(
                 f"cable {i + 1}: {v:.4g}" for i, v in enumerate(self.mrcv.max(axis=0)))
