@@ -149,7 +149,10 @@ class Interval:
         return Interval._raw(self.lo.swapaxes(a, b), self.hi.swapaxes(a, b))
 
     def __repr__(self) -> str:
-        return f"Interval(lo={self.lo!r}, hi={self.hi!r})"
+        if np.size(self.lo) <= 12:
+            return f"Interval(lo={self.lo!r}, hi={self.hi!r})"
+        return (f"Interval(shape={np.shape(self.lo)}, lo in [{np.min(self.lo):g}, "
+                f"{np.max(self.lo):g}], hi in [{np.min(self.hi):g}, {np.max(self.hi):g}])")
 
     # ------------------------------------------------------------------ queries
     @property

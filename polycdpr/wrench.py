@@ -145,6 +145,34 @@ class AWSFacets:
     subsets: NDArray[np.intp]
     complete: NDArray[np.bool_] | None = None
 
+    def _summary(self) -> list[tuple[str, str]]:
+        N, F, n = np.shape(self.normals)
+        rows = [("poses", str(N)), ("wrench dimension n", str(n)),
+                ("cable subsets F", f"{F} of {np.shape(self.subsets)[1]} cables"),
+                ("subsets spanning a hyperplane", f"{int(np.count_nonzero(self.valid))} "
+                                                      f"of {N * F}"),
+                ("full-rank poses", f"{int(np.count_nonzero(self.full_rank))} of {N}")]
+        if self.complete is not None:
+            rows.append(("certified complete", f"{int(np.count_nonzero(self.complete))} of {N}"))
+        return rows
+
+    def __repr__(self) -> str:
+        N, F, n = np.shape(self.normals)
+        parts = [f"poses={N}", f"n={n}", f"subsets={F}",
+                 f"valid={int(np.count_nonzero(self.valid))}/{N * F}",
+                 f"full_rank={int(np.count_nonzero(self.full_rank))}/{N}"]
+        if self.complete is not None:
+            parts.append(f"complete={int(np.count_nonzero(self.complete))}/{N}")
+        return f"AWSFacets({', '.join(parts)})"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
+                       for k, v in self._summary())
+        return f"<table><caption>AWSFacets</caption>{body}</table>"
+
 
 
 def register_backend(

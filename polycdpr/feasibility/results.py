@@ -116,6 +116,22 @@ class BatchFeasibility:
     def __len__(self) -> int:
         return int(self.feasible.shape[0])
 
+    def __repr__(self) -> str:
+        # counts and ranges, never the arrays: a batch holds one entry per pose
+        N = len(self)
+        margin = np.asarray(self.margin)
+        parts = [f"poses={N}", f"feasible={int(np.count_nonzero(self.feasible))}/{N}"]
+        if margin.size:
+            parts.append(f"margin=[{margin.min() + 0.0:.4g}, {margin.max() + 0.0:.4g}]")
+        parts.append("violations=None" if self.violations is None
+                     else f"violations={tuple(np.shape(self.violations))}")
+        metrics = getattr(self, "metrics", None)
+        if metrics:
+            parts.append("metrics={" + ", ".join(f"{k}: {tuple(np.shape(v))}"
+                                                 for k, v in metrics.items()) + "}")
+        parts.append(f"method={self.method!r}")
+        return f"{type(self).__name__}({', '.join(parts)})"
+
     def __getitem__(self, k: int) -> Feasibility:
         return Feasibility(
             bool(self.feasible[k]), float(self.margin[k]), (), self.method, self.margin_kind

@@ -17,6 +17,10 @@ from polycdpr._validation import as_points, as_vector
 from polycdpr.errors import InvalidInputError, NumericalError
 from polycdpr.sets._zonotope_facets import HRep
 from polycdpr.sets._zonotope_kernels import _readonly, _sign_table
+
+#: a box of more coordinates is shown by its ranges in ``repr`` (a tension box of a
+#: 12-cable robot still shows its bounds)
+_REPR_MAX_COORDINATES = 12
 from polycdpr.sets.zonotope import Zonotope
 from polycdpr.tolerance import along, rtol
 
@@ -144,4 +148,8 @@ class Box(Zonotope):
         return Box(self._lo[idx], self._hi[idx])
 
     def __repr__(self) -> str:
-        return f"Box(lo={self._lo.tolist()}, hi={self._hi.tolist()})"
+        if self._lo.size <= _REPR_MAX_COORDINATES:
+            return f"Box(lo={self._lo.tolist()}, hi={self._hi.tolist()})"
+        # a notebook shows the repr of a box of hundreds of coordinates: its ranges only
+        return (f"Box(ambient_dim={self._lo.size}, lo in [{self._lo.min():g}, "
+                f"{self._lo.max():g}], hi in [{self._hi.min():g}, {self._hi.max():g}])")

@@ -426,4 +426,6 @@ class Ball(Ellipsoid):
         return Ball(self._center + vv, self._radius)
 
     def __repr__(self) -> str:
-        return f"Ball(center={self._center.tolist()}, radius={self._radius!r})"
+        if self._center.size <= 12:  # a larger ball by its dimension (notebooks)
+            return f"Ball(center={self._center.tolist()}, radius={self._radius!r})"
+        return f"Ball(ambient_dim={self._center.size}, radius={self._radius!r})"

@@ -84,7 +84,7 @@ KERNEL_MIN_POSES: int = 1024
 MAX_DESCRIBED_NUMBERS = 4096
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)  # BatchFeasibility's short repr
 class ConditionResult(BatchFeasibility):
     """A :class:`BatchFeasibility` with the condition's extra per-pose arrays.
 

@@ -96,6 +96,10 @@ class PoseGrid:
     def __len__(self) -> int:
         return int(self.positions.shape[0])
 
+    def __repr__(self) -> str:
+        return _grid_repr("PoseGrid", self.shape, self.axes, self.orientations,
+                          None if self.orientations is not None else self.orientation)
+
     @property
     def dp(self) -> int:
         """Dimension of the positions."""
@@ -113,6 +117,24 @@ class PoseGrid:
     def edges(self) -> NDArray[np.int64]:
         """Neighbouring pose pairs (E, 2), see :func:`grid_edges`."""
         return grid_edges(self.shape)
+
+
+def _grid_repr(kind: str, shape: tuple[int, ...], axes: tuple[Array, ...], orientations: Any,
+               orientation: Any) -> str:
+    """A grid by its shape, axis ranges and orientation kind, never its arrays."""
+    names = ("x", "y", "z")
+    ranges = ", ".join(
+        f"{names[k] if len(axes) <= 3 else f'p{k + 1}'} in [{float(a[0]):g}, {float(a[-1]):g}]"
+        if np.size(a) else f"axis {k} empty" for k, a in enumerate(axes))
+    parts = [f"shape={tuple(int(s) for s in shape)}",
+             f"poses={int(np.prod(shape, dtype=np.int64))}", ranges]
+    if orientations is not None:
+        parts.append(f"orientations={int(np.shape(orientations)[0])}")
+    elif orientation is not None:
+        ori = np.asarray(orientation)
+        parts.append(f"orientation={float(ori):g}" if ori.ndim == 0
+                     else f"orientation={'rotation' if ori.shape == (3, 3) else ori.shape}")
+    return f"{kind}({', '.join(parts)})"
 
 
 #: the largest grid :func:`grid` builds (its positions are held in memory, 8 bytes
@@ -289,6 +311,10 @@ class LazyGrid:
 
     def __len__(self) -> int:
         return int(np.prod(self.shape, dtype=np.int64))
+
+    def __repr__(self) -> str:
+        return _grid_repr("LazyGrid", self.shape, self.axes, self.orientations,
+                          self.orientation)
 
     @property
     def dp(self) -> int:

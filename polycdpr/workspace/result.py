@@ -47,7 +47,8 @@ class WorkspaceResult:
         conditions, ``"<name>_margin"`` and ``"<name>_feasible"`` (1.0 / 0.0) of each.
     violations : (N, C) bool array or None
         Which constraints break at each pose (one condition only); column ``i`` is
-        constraint ``i`` counted from 0 (cable ``i + 1`` for box limits).
+        constraint ``i`` counted from 0, which text for a person (``str(ws)``, the CLI)
+        calls number ``i + 1`` (cable ``i + 1`` for box limits).
     kind : str
         ``"twist"``, ``"wrench"``, ``"twist+wrench"``, ...: the conditions' names.
     method : str
@@ -154,10 +155,107 @@ class WorkspaceResult:
         parts.append(f"method={self.method!r}")
         return f"WorkspaceResult({', '.join(parts)})"
 
+    def _repr_html_(self) -> str:
+        """A small table for a notebook: counts, fraction, margin range, setting."""
+        import html
+
+        robot = self.metadata.get("robot", {}) if isinstance(self.metadata, Mapping) else {}
+        rows = [("kind", self.kind or "workspace"),
+                ("robot", robot.get("name", "") if isinstance(robot, Mapping) else ""),
+                ("poses", f"{len(self)}" + (f" on a {' x '.join(map(str, self.grid.shape))} grid"
+                                            if self.grid is not None else "")),
+                ("feasible", f"{int(np.count_nonzero(self.feasible))} "
+                             f"({100.0 * self.fraction:.1f}%)"),
+                ("margin", f"{self._margin_range()} {self.units}".rstrip())]
+        if len(self.per_condition) > 1:
+            rows += [(f"{name} feasible", str(int(np.count_nonzero(r.feasible))))
+                     for name, r in self.per_condition.items()]
+        if self.metrics:
+            rows.append(("metrics", ", ".join(f"{k} {tuple(np.shape(v))}"
+                                              for k, v in self.metrics.items())))
+        rows.append(("method", self.method))
+        if isinstance(self.metadata, Mapping) and "polycdpr_version" in self.metadata:
+            rows.append(("polycdpr", str(self.metadata["polycdpr_version"])))
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td style='text-align:left'>{html.escape(str(v))}</td></tr>"
+                       for k, v in rows if v != "")
+        return f"<table><caption>WorkspaceResult</caption>{body}</table>"
+
+    def to_dataframe(self) -> Any:
+        """The per-pose results as a :class:`pandas.DataFrame` (pandas is optional).
+
+        One row per pose; columns: the positions (``x``, ``y``, ``z``, or ``p1`` ...
+        beyond three), the orientation (``orientation``, or ``orientation_1`` ... for
+        a rotation matrix, row by row), ``feasible``, ``margin``, with several conditions
+        each condition's ``<name>_feasible`` (bool) and ``<name>_margin``, the component
+        label ``component`` (``-1`` infeasible, ``0`` the largest) on a grid, and every
+        metric (one of C columns as ``name_1 .. name_C``, counted from 1 as the cables
+        are).  The setting is in ``df.attrs["metadata"]``.
+
+        Raises ImportError, naming ``pip install pandas``, when pandas is not installed.
+
+        Examples
+        --------
+        >>> from polycdpr import load_robot, workspace
+        >>> from polycdpr.sets import Box
+        >>> ws = workspace.twist_feasible_workspace(
+        ...     load_robot("paper-planar"), workspace.grid([[0.5, 3.0], [0.5, 2.0]], [6, 4]),
+        ...     Box([-1, -1], [1, 1]))
+        >>> df = ws.to_dataframe()  # doctest: +SKIP
+        >>> list(df.columns)[:4]  # doctest: +SKIP
+        ['x', 'y', 'feasible', 'margin']
+        """
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise ImportError(
+                "WorkspaceResult.to_dataframe needs pandas, which polycdpr does not depend "
+                "on: pip install pandas (or write the result with ws.save('ws.csv'))"
+            ) from exc
+        N = len(self)
+        positions, orientation = self.positions, self.orientation
+        if positions is None:
+            if not isinstance(self.grid, LazyGrid):
+                raise InvalidInputError("to_dataframe needs the positions of the poses "
+                                        "(positions is None and there is no grid)")
+            positions, orientation = self.grid.chunk(slice(0, len(self.grid)))
+        P = np.asarray(positions, dtype=np.float64)
+        names = ["x", "y", "z"] if P.shape[1] <= 3 else [f"p{k + 1}" for k in range(P.shape[1])]
+        cols: dict[str, Any] = {names[k]: P[:, k] for k in range(P.shape[1])}
+        if orientation is not None:
+            ori = np.asarray(orientation, dtype=np.float64)
+            if not (ori.ndim in (1, 3) and ori.shape[0] == N):
+                ori = np.broadcast_to(ori, (N, *ori.shape))
+            flat = ori.reshape(N, -1)
+            if flat.shape[1] == 1:
+                cols["orientation"] = flat[:, 0]
+            else:
+                cols.update({f"orientation_{k + 1}": flat[:, k] for k in range(flat.shape[1])})
+        cols["feasible"] = np.asarray(self.feasible, dtype=bool)
+        cols["margin"] = np.asarray(self.margin, dtype=np.float64)
+        if len(self.per_condition) > 1:
+            for name, r in self.per_condition.items():
+                cols[f"{name}_feasible"] = np.asarray(r.feasible, dtype=bool)
+                cols[f"{name}_margin"] = np.asarray(r.margin, dtype=np.float64)
+        if self.grid is not None:
+            cols["component"] = self.labels()
+        for key, value in self.metrics.items():
+            if key in cols:
+                continue  # a condition's verdict and margin, already a column
+            v = np.asarray(value)
+            if v.ndim == 1:
+                cols[key] = v
+            else:
+                flat = v.reshape(N, -1)
+                cols.update({f"{key}_{k + 1}": flat[:, k] for k in range(flat.shape[1])})
+        df = pd.DataFrame(cols)
+        df.attrs["metadata"] = dict(self.metadata)
+        return df
+
     def __str__(self) -> str:
         """A summary for a person: counts, margins, and the constraints that break most
-        often; cables are counted from 1, other constraints (``facet [4]``) by their
-        column in ``violations`` (from 0)."""
+        often, numbered from 1 (cable 1, facet 1, ...: column ``i`` of ``violations``
+        is number ``i + 1``)."""
         robot = self.metadata.get("robot", {}) if isinstance(self.metadata, Mapping) else {}
         shape = "poses on a " + " x ".join(str(k) for k in self.grid.shape) + " grid" \
             if self.grid is not None else "poses"
@@ -179,11 +277,9 @@ class WorkspaceResult:
             worst = [int(i) for i in np.argsort(-counts, kind="stable")[:3] if counts[i] > 0]
             if worst:
                 what = labels.get(name, "constraint")
-                # cables are counted from 1 as on the robot; other constraints are named
-                # by their column index in ``violations`` (from 0)
+                # numbered from 1 for a person, as the cables on the robot
                 lines.append(f"{name}: most often broken " + ", ".join(
-                    (f"cable {i + 1}" if what == "cable" else f"{what} [{i}]")
-                    + f" ({int(counts[i])} poses)" for i in worst))
+                    f"{what} {i + 1} ({int(counts[i])} poses)" for i in worst))
         if "capacity" in self.metrics and len(self):
             cap = np.asarray(self.metrics["capacity"], dtype=np.float64)
             finite = cap[np.isfinite(cap)]

@@ -162,4 +162,6 @@ def test_repr_is_short_and_str_counts_cables_from_one() -> None:
     assert counts.any()
     assert f"cable {int(np.argmax(counts)) + 1} ({int(counts.max())} poses)" in s
     assert s.splitlines()[-1].startswith("max MRCV: cable 1: ")
-    assert "facet [" in str(RESULTS["combined"])  # facets by their 0-based column
+    wr = RESULTS["combined"].per_condition["wrench"].violations
+    assert wr is not None  # facets numbered from 1, as cables: column i is facet i + 1
+    assert f"facet {int(np.argmax(wr.sum(axis=0))) + 1} (" in str(RESULTS["combined"])
