@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import itertools
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -52,8 +53,10 @@ from polycdpr.cli_common import (
     Parser,
     add_method_option,
     add_set_options,
+    add_strict_option,
     add_wrench_options,
     at_pose,
+    check_in_frame,
     check_method,
     constant_wrench,
     describe_set,
@@ -142,6 +145,7 @@ def _add_check(sub: Any) -> None:
     add_method_option(p)
     p.add_argument("--cross-check", action="store_true",
                    help="run every backend and fail if they disagree")
+    add_strict_option(p)
     p.set_defaults(func=_cmd_check)
 
 
@@ -162,6 +166,7 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
         check_method(twist.BACKENDS, args.method, "--method")
     r = robot_argument(args.robot)
     position, orientation = parse_pose(args.pose, r.dp, r.pattern.orientation, "--pose")
+    check_in_frame(r, position, "--pose", args.strict, args.tol)
     rts, acvs = twist_sets(r, args)
     J = at_pose(lambda: r.jacobian(position, orientation), position)
     if args.cross_check:
@@ -454,6 +459,7 @@ def _add_workspace(sub: Any) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar (it appears on a "
                    "terminal once a sweep has run for a second)")
+    add_strict_option(p)
     dist = p.add_mutually_exclusive_group()
     dist.add_argument("--workers", type=int, metavar="N",
                       help="sweep on a local Dask cluster of N worker processes (needs the "
@@ -715,6 +721,9 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     bounds = r.workspace_bounds if r.workspace_bounds is not None else grid_bounds(r, args.grid)
     axes = parse_grid(args.grid, r.dp, bounds, "--grid")
     orientation = orientation_argument(r, args.orientation)
+    # the frame is a box: the grid is inside when its corners are
+    check_in_frame(r, list(itertools.product(*((a[0], a[-1]) for a in axes))), "--grid",
+                   args.strict, args.tol)
     spec = np.array([[a[0], a[-1], a.size] for a in axes])
     poses = workspace.grid(spec, orientation=orientation)
     steps = len(poses) * (2 if do_twist and do_wrench else 1)

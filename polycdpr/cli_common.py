@@ -16,8 +16,10 @@ __all__ = [
     "Parser",
     "add_method_option",
     "add_set_options",
+    "add_strict_option",
     "add_wrench_options",
     "at_pose",
+    "check_in_frame",
     "check_method",
     "checked_set",
     "constant_wrench",
@@ -191,6 +193,48 @@ def at_pose(compute: Callable[[], Any], position: Any) -> Any:
             f"--pose: cable {exc.cable + 1} has zero length at ({where}): its attachment "
             "point is on its exit point, where the cable has no direction"
         ) from None
+
+
+def add_strict_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--strict", action="store_true",
+        help="refuse (exit status 2) a pose outside the frame of the exit points (their box, "
+        "extended down to the ground and to the robot's workspace bounds) instead of "
+        "warning about it",
+    )
+
+
+def check_in_frame(robot: Any, positions: Any, option: str, strict: bool,
+                   tol: float | None = None) -> None:
+    """With ``--strict``, the first of ``positions`` (rows) outside the robot's frame is an
+    error naming the pose and the frame's box; the frame and its tolerance are those of
+    the robot's :class:`~polycdpr.errors.OutsideFrameWarning`."""
+    if not strict:
+        return
+    import re
+    import warnings
+
+    import numpy as np
+
+    from polycdpr.errors import OutsideFrameWarning
+
+    warn = getattr(robot, "_warn_outside_frame", None)
+    if warn is None:
+        raise CommandError(f"--strict: robot {getattr(robot, 'name', '?')!r} has no frame "
+                           "of exit points to check the poses against")
+    for row in np.atleast_2d(np.asarray(positions, dtype=np.float64)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", OutsideFrameWarning)
+            try:
+                warn(row[None, :], tol)
+            except OutsideFrameWarning as exc:
+                box = re.search(r"outside the frame (.*) m \(first", str(exc))
+                where = ", ".join(f"{v + 0.0:g}" for v in row)
+                frame = f"the frame {box.group(1)} m" if box else f"the frame ({exc})"
+                raise CommandError(
+                    f"{option}: the pose ({where}) is outside {frame} of robot "
+                    f"{robot.name!r} (refused by --strict; without it, a warning)"
+                ) from None
 
 
 def check_method(registry: Any, name: str, option: str) -> None:

@@ -24,7 +24,9 @@ from typing import Any, TextIO
 from polycdpr.cli_common import (
     CommandError,
     add_set_options,
+    add_strict_option,
     add_wrench_options,
+    check_in_frame,
     checked_set,
     grid_bounds,
     orientation_argument,
@@ -269,6 +271,7 @@ def _add_capacity(sub: Any) -> None:
     )
     add_set_options(p, rts_required=False)
     add_wrench_options(p, rws_required=False, loads=True)
+    add_strict_option(p)
     p.set_defaults(func=_cmd_capacity)
 
 
@@ -386,6 +389,7 @@ def _cmd_capacity(args: argparse.Namespace, out: TextIO) -> int:
                 raise CommandError(f"{opt} belongs to the wrench capacity: give --rws too")
     r = loaded_robot(robot_argument(args.robot), args)
     position, orientation = parse_pose(args.pose, r.dp, r.pattern.orientation, "--pose")
+    check_in_frame(r, position, "--pose", args.strict, args.tol)
     where = ", ".join(f"{v + 0.0:g}" for v in position)
     out.write(f"robot:  {r.name} ({r.motion_pattern}, {r.m} cables) at ({where})\n")
     if args.rts is not None:

@@ -204,9 +204,11 @@ def describe_metadata(meta: Mapping[str, Any]) -> list[str]:
     command = meta.get("command")
     if isinstance(command, Mapping):
         opts = command.get("options") or {}
+        # what shaped the result: not the progress bar, nor a limit of a check not run
+        skip = {"command", "robot", "quiet"} | (set() if opts.get("cross_check")
+                                                 else {"max_poses"})
         shown = " ".join(f"--{k.replace('_', '-')}" + ("" if v is True else f" {v}")
-                         for k, v in opts.items()
-                         if k not in ("command", "robot") and v not in (None, False))
+                         for k, v in opts.items() if k not in skip and v not in (None, False))
         lines.append(f"command:     {command.get('name', '?')} {opts.get('robot', '')} "
                      f"{shown}".rstrip())
     lines.append(f"polycdpr:    {meta.get('polycdpr_version', 'unknown version')}")

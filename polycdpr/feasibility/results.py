@@ -24,9 +24,11 @@ class Violation:
     Attributes
     ----------
     constraint : int
-        Index of the constraint: the cable (twist, box limits), the row of the
-        ACVS H-representation, or the facet of the available wrench set; ``-1``
-        when the test that decided names no single constraint (a membership LP).
+        Index of the constraint, counted from 0 as in the arrays: the cable (twist,
+        box limits), the row of the ACVS H-representation, or the facet of the
+        available wrench set; ``-1`` when the test that decided names no single
+        constraint (a membership LP).  Text for a person (``str(v)``, the CLI)
+        counts from 1: constraint 0 is "cable 1".
     limit : str
         ``"max"`` or ``"min"`` for a box limit, ``"row"`` for a general
         inequality, ``"facet"`` for a facet of the AWS, ``"equality"`` for an
@@ -48,10 +50,15 @@ class Violation:
     excess: float
 
     def __str__(self) -> str:
-        return (
-            f"constraint {self.constraint} ({self.limit}) broken by required point "
-            f"{self.point_index} {np.array2string(self.point, precision=4)} by {self.excess:.6g}"
-        )
+        # for a person, numbers count from 1 (cable 1 is constraint 0 of the arrays)
+        what = {"max": "cable {} max limit", "min": "cable {} min limit", "row": "row {}",
+                "facet": "facet {}", "equality": "equality {}"}.get(self.limit, "constraint {}")
+        which = what.format(self.constraint + 1) if self.constraint >= 0 else \
+            f"the limit set ({self.limit})"
+        point = f"required point {self.point_index + 1}" if self.point_index >= 0 \
+            else "a required point"
+        return (f"{which} broken by {point} {np.array2string(self.point, precision=4)} "
+                f"by {self.excess:.6g}")
 
 
 @dataclass(frozen=True)
