@@ -246,3 +246,45 @@ def test_show_result_refuses_what_is_not_a_result(tmp_path: Path,
         status, out, err = _run(["show-result", str(path)], capsys)
         assert status == 2 and out == "", (path, err)
         assert words in err and err.count("\n") == 1, (path, err)
+
+
+# --------------------------------------------------------------------------- --strict
+
+
+def _frame_text(robot: object) -> str:
+    """The frame box the way OutsideFrameWarning defines it: the exit points' box, down
+    to the ground, joined with the workspace bounds."""
+    a = np.asarray(robot.exit_points)  # type: ignore[attr-defined]
+    lo, hi = a.min(axis=0), a.max(axis=0)
+    lo[-1] = min(lo[-1], 0.0)
+    wb = robot.workspace_bounds  # type: ignore[attr-defined]
+    if wb is not None:
+        lo, hi = np.minimum(lo, wb[:, 0]), np.maximum(hi, wb[:, 1])
+    return " x ".join(f"[{x:g}, {y:g}]" for x, y in zip(lo, hi, strict=True))
+
+
+def test_strict_refuses_a_pose_outside_the_frame(capsys: pytest.CaptureFixture[str]) -> None:
+    from polycdpr.errors import OutsideFrameWarning
+
+    cogiro = load_robot("cogiro")
+    box = _frame_text(cogiro)
+    for cmd in (["check", "cogiro", "--rts", "1,0.2"], ["capacity", "cogiro", "--rts", "1,0.2"]):
+        status, out, err = _run([*cmd, "--pose", "0,0,20,0,0,0", "--strict"], capsys)
+        assert status == 2 and out == "", err
+        assert f"--pose: the pose (0, 0, 20) is outside the frame {box} m of robot 'cogiro'" \
+            in err, err
+        with pytest.warns(OutsideFrameWarning, match="outside the frame"):
+            status, out, err = _run([*cmd, "--pose", "0,0,20,0,0,0"], capsys)
+        assert status == 0 and out
+    # on the frame's top face: inside
+    top = float(cogiro.frame_bounds[2, 1])
+    status, _, err = _run(["check", "cogiro", "--rts", "1,0.2", "--pose",
+                           f"0,0,{top!r},0,0,0", "--strict"], capsys)
+    assert status in (0, 1), err
+    status, out, err = _run(["workspace", "cogiro", "--rts", "1,0.2", "--strict",
+                             "--grid=-1:1:3,-8:1:4,1:2:2"], capsys)
+    assert status == 2 and out == ""
+    assert f"--grid: the pose (-1, -8, 1) is outside the frame {box} m" in err, err
+    status, out, err = _run(["workspace", "cogiro", "--rts", "1,0.2", "--strict",
+                             "--grid=-1:1:3,-1:1:3,1:2:2"], capsys)
+    assert status == 0, err

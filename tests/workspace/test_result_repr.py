@@ -143,3 +143,19 @@ def test_to_dataframe_columns(monkeypatch: pytest.MonkeyPatch, big: dict[str, An
     np.testing.assert_array_equal(np.column_stack([c3[f"orientation_{k + 1}"]
                                                    for k in range(9)]),
                                   np.tile(R.reshape(1, 9), (5, 1)))
+
+
+def test_violation_text_counts_from_one() -> None:
+    robot = load_robot("paper-planar")
+    J = robot.jacobian([1.75, 2.0])
+    res = twist.twist_feasible(J, Box([-1.0, -1.0], [1.0, 1.0]), Box([-1.3] * 3, [1.3] * 3))
+    assert res.violations
+    for v in res.violations:
+        assert str(v).startswith(f"cable {v.constraint + 1} {v.limit} limit broken by "
+                                 f"required point {v.point_index + 1} ")
+    W = robot.wrench_matrix([1.75, 2.0])
+    bad = wrench.wrench_feasible(W, Box([-500.0, -500.0], [500.0, 500.0]),
+                                 Box([0.0] * 3, [100.0] * 3))
+    facets = [v for v in bad.violations if v.limit == "facet"]
+    assert facets and all(str(v).startswith(f"facet {v.constraint + 1} broken")
+                          for v in facets)
