@@ -188,8 +188,9 @@ def describe_metadata(meta: Mapping[str, Any]) -> list[str]:
     lines: list[str] = []
     robot = meta.get("robot") or {}
     if robot:
-        lines.append(f"robot:       {robot.get('name') or '?'} ({robot.get('motion_pattern', '?')}, "
-                     f"m = {robot.get('m', '?')} cables, n = {robot.get('n', '?')} DOF)")
+        lines.append(f"robot:       {robot.get('name') or '?'} "
+                     f"({robot.get('motion_pattern', '?')}, m = {robot.get('m', '?')} cables, "
+                     f"n = {robot.get('n', '?')} DOF)")
         if robot.get("source"):
             lines.append(f"source:      {robot['source']}")
         lines.append(f"velocity limits: {_limits_text(robot.get('velocity_limits'), 'm/s')}")

@@ -17,14 +17,14 @@ from polycdpr._validation import as_points, as_vector
 from polycdpr.errors import InvalidInputError, NumericalError
 from polycdpr.sets._zonotope_facets import HRep
 from polycdpr.sets._zonotope_kernels import _readonly, _sign_table
-
-#: a box of more coordinates is shown by its ranges in ``repr`` (a tension box of a
-#: 12-cable robot still shows its bounds)
-_REPR_MAX_COORDINATES = 12
 from polycdpr.sets.zonotope import Zonotope
 from polycdpr.tolerance import along, rtol
 
 __all__ = ["MAX_BOX_VERTEX_DIM", "Box"]
+
+#: a box of more coordinates is shown by its ranges in ``repr`` (a tension box of a
+#: 12-cable robot still shows its bounds)
+_REPR_MAX_COORDINATES = 12
 
 FloatArray = NDArray[np.float64]
 

@@ -429,7 +429,8 @@ class TwistCondition:
     def describe(self, robot: Robot) -> dict[str, Any]:
         acvs = self.limits(robot)
         return {"name": self.name, "kind": "twist", "method": self.method, "mrcv": self.mrcv,
-                "capacity": self.capacity, "units": self.units, "constraint": self.constraint, "tol": self.tol,
+                "capacity": self.capacity, "units": self.units, "constraint": self.constraint,
+                "tol": self.tol,
                 "rts": describe_set(self.rts), "acvs": describe_set(acvs),
                 "acvs_from": "robot.velocity_limits" if self.acvs is None else "argument"}
 

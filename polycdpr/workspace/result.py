@@ -206,7 +206,7 @@ class WorkspaceResult:
         ['x', 'y', 'feasible', 'margin']
         """
         try:
-            import pandas as pd
+            import pandas as pd  # type: ignore[import-untyped,import-not-found,unused-ignore]
         except ImportError as exc:
             raise ImportError(
                 "WorkspaceResult.to_dataframe needs pandas, which polycdpr does not depend "

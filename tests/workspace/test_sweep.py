@@ -260,7 +260,7 @@ def test_general_acvs_names_rows_not_cables(kntu: CableRobot, kgrid: workspace.P
     ws = workspace.sweep(kntu, kgrid, workspace.twist_condition(RTS3, acvs))
     assert ws.metadata["conditions"][0]["constraint"] == "ACVS row"
     assert ws.metadata["conditions"][0]["acvs"]["b"][-1] == 1.5
-    assert "ACVS row [" in str(ws)
+    assert f"ACVS row {rows.shape[0]} (" in str(ws)  # the sum row, numbered from 1
 
 
 @pytest.mark.parametrize("module", ["conditions", "poses", "result", "sweep"])
