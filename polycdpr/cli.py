@@ -16,6 +16,8 @@ checks that let its errors name the option; the shared helpers are in
     polycdpr workspace ROBOT --wrench --rws ... --grid ...        wrench feasible workspace
     polycdpr workspace ROBOT --twist --wrench --rts ... --rws ... --grid ...   both at once
     polycdpr workspace ... --cross-check [--max-poses N]    every backend, exit 1 on disagreement
+    polycdpr workspace ... --capacity [--plot F.png]        the twist capacity over the grid
+    polycdpr show-result FILE         the setting and the summary of a result file (.npz, .csv)
     polycdpr size ROBOT --grid ... --rts ... (--rws ... | --accel ...)   winch requirements
     polycdpr certify ROBOT --region ... --rts ... [--wrench --rws ...]  certified workspace
     polycdpr capacity ROBOT --pose ... [--rts ...] [--rws ...] [--payload KG@x,y,z]
@@ -25,6 +27,9 @@ checks that let its errors name the option; the shared helpers are in
 ``ROBOT`` is a bundled robot's name or a path to a robot file: TOML, a CASPR
 model (``NAME_bodies.xml`` or ``NAME_cables.xml``) or a WireX ``.wcrfx`` file.  The set,
 pose and grid syntax is :mod:`polycdpr.cli_parse`'s (and ``docs/tutorial.md``).
+``--strict`` (``check``, ``capacity``, ``workspace``) refuses a pose outside the frame
+of exit points instead of warning.  Cables, facets and rows are numbered from 1 in
+everything printed.
 
 Exit status: 0 success (``check``, ``wrench``: feasible), 1 a negative answer
 (``check``, ``wrench``: not feasible; ``paper``: a statement does not hold;
