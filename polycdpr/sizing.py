@@ -118,6 +118,12 @@ class WinchRequirements:
     resolution: float
     robot_name: str = ""
 
+    def __repr__(self) -> str:
+        speed = "None" if self.peak_speed is None else f"{float(np.max(self.peak_speed)):.4g} m/s"
+        return (f"WinchRequirements(robot={self.robot_name!r}, poses={self.positions.shape[0]}, "
+                f"cables={self.lower.shape[0]}, kind={self.kind!r}, max peak_speed={speed}, "
+                f"tension_limit={self.tension_limit:.6g} N, exact={self.exact})")
+
     def table(self) -> str:
         """The per-cable table (1-based cable numbers)."""
         m = self.lower.shape[0]
@@ -522,6 +528,12 @@ class CertifiedPeakSpeed:
     converged: bool
     boxes: int
     region: tuple[Array, Array]
+
+    def __repr__(self) -> str:
+        return (f"CertifiedPeakSpeed(cables={np.shape(self.bound)[0]}, max bound="
+                f"{float(np.max(self.bound)):.6g} m/s, max achieved_gap="
+                f"{float(np.max(self.achieved_gap)):.3g}, converged={self.converged}, "
+                f"boxes={self.boxes})")
 
 
 def certified_peak_speed(

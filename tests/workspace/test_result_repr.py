@@ -159,3 +159,16 @@ def test_violation_text_counts_from_one() -> None:
     facets = [v for v in bad.violations if v.limit == "facet"]
     assert facets and all(str(v).startswith(f"facet {v.constraint + 1} broken")
                           for v in facets)
+
+
+def test_sizing_results_have_short_reprs(big: dict[str, Any]) -> None:
+    from polycdpr import sizing
+
+    req = sizing.winch_requirements(big["robot"], big["P"][:400], rts=big["rts"],
+                                    rws=Box([-10.0] * 6, [10.0] * 6))
+    text = _short(req)
+    assert "poses=400" in text and f"tension_limit={req.tension_limit:.6g} N" in text
+    planar = load_robot("paper-planar")
+    peak = sizing.certified_peak_speed(planar, ([1.0, 0.5], [2.5, 2.0]),
+                                       Box([-1.0, -1.0], [1.0, 1.0]))
+    assert f"max bound={float(peak.bound.max()):.6g} m/s" in _short(peak)
