@@ -19,7 +19,7 @@ def test_result_truthiness() -> None:
     ok = Feasibility(True, 0.25, (), "a")
     bad = Feasibility(False, -0.1, (Violation(1, "max", 0, np.array([1.0, 2.0]), 0.1),), "a")
     assert ok and not bad
-    assert "constraint 1 (max)" in str(bad.violations[0])
+    assert "cable 2 max limit" in str(bad.violations[0])  # constraint 1, numbered from 1
 
 
 def test_batch_is_not_a_bool() -> None:
