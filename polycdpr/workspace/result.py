@@ -284,11 +284,11 @@ class WorkspaceResult:
             cap = np.asarray(self.metrics["capacity"], dtype=np.float64)
             finite = cap[np.isfinite(cap)]
             lines.append("twist capacity: " + (
-                f"[{finite.min() + 0.0:.4g}, {finite.max() + 0.0:.4g}]" if finite.size
+                f"[{finite.min() + 0.0:.4g}, {finite.max() + 0.0:.4g}] x RTS" if finite.size
                 else "no finite value")
                 + "".join(f", {what} at {int(np.count_nonzero(cap == v))} poses"
                           for v, what in ((np.inf, "unbounded"), (-np.inf, "no feasible scale"))
-                          if np.any(cap == v)) + " x RTS")
+                          if np.any(cap == v)))
         if "mrcv" in self.metrics and len(self):
             lines.append("max MRCV: " + ", ".join(
                 f"cable {i + 1}: {v:.4g}" for i, v in enumerate(self.mrcv.max(axis=0)))
