@@ -64,6 +64,28 @@ def _drawn_capacity(cap: Any) -> tuple[Any, list[str]]:
     return drawn, notes
 
 
+def _centre_at_zero(fig: Any) -> None:
+    """Give the filled maps of ``fig`` a colour norm centred at 0 when their field does
+    not change sign, so that white is the boundary and blue feasible in every capacity
+    map (the margin maps spread a one-signed field over the whole red-blue range)."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    filled = [c for ax in fig.axes[:-1] for c in ax.collections
+              if getattr(c, "filled", False)]
+    if not filled:
+        return
+    lo, hi = float(filled[0].norm.vmin), float(filled[0].norm.vmax)
+    if lo < 0.0 < hi:
+        return
+    reach = max(abs(lo), abs(hi), 1e-300)
+    norm = TwoSlopeNorm(vcenter=0.0, vmin=-reach, vmax=reach)
+    for c in filled:
+        c.set_norm(norm)
+    bar = getattr(filled[0], "colorbar", None)
+    if bar is not None:
+        bar.update_normal(filled[0])
+
+
 def capacity_figure(ws: Any, robot: Any, twist: bool, title: str, wrench_units: str) -> Any:
     """The capacity map of a sweep: a planar map or a grid of z slices
     (:func:`polycdpr.plot_spatial.plot_margin_map`, :func:`~polycdpr.plot_spatial.plot_slices`).
@@ -95,6 +117,7 @@ def capacity_figure(ws: Any, robot: Any, twist: bool, title: str, wrench_units: 
     else:
         fig = plot_spatial.plot_slices(grid.axes, field, slices=min(6, len(grid.axes[2])),
                                        robot=robot, units=units, title=title)
+    _centre_at_zero(fig)
     bar = fig.axes[-1]  # both functions add the shared colour bar last
     if twist:
         bar.yaxis.set_major_formatter(FuncFormatter(lambda t, _pos: f"{t + 1.0:g}"))

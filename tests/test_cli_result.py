@@ -288,3 +288,19 @@ def test_strict_refuses_a_pose_outside_the_frame(capsys: pytest.CaptureFixture[s
     status, out, err = _run(["workspace", "cogiro", "--rts", "1,0.2", "--strict",
                              "--grid=-1:1:3,-1:1:3,1:2:2"], capsys)
     assert status == 0, err
+
+
+def test_capacity_map_of_an_all_feasible_grid_is_blue() -> None:
+    # every pose feasible: no colour of the map may sit on the red (infeasible) side
+    robot = load_robot("paper-planar")
+    ws = workspace.sweep(robot, workspace.grid([[0.3, 3.2], [0.2, 2.3]], [14, 10]),
+                         [workspace.twist_condition(Box([-0.5, -0.5], [0.5, 0.5]),
+                                                    capacity=True)])
+    assert ws.feasible.all()
+    fig = capacity_figure(ws, robot, True, "t", "N")
+    (cf,) = [c for c in fig.axes[0].collections if getattr(c, "filled", False)]
+    assert np.all(cf.norm(np.asarray(cf.levels)) >= 0.5)
+    fig.canvas.draw()
+    labels = [float(t.get_text()) for t in fig.axes[-1].yaxis.get_ticklabels() if t.get_text()]
+    cap = ws.metrics["capacity"]
+    assert labels and min(labels) >= cap.min() - 0.1 and max(labels) <= cap.max() + 0.1
