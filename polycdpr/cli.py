@@ -16,6 +16,8 @@ checks that let its errors name the option; the shared helpers are in
     polycdpr workspace ROBOT --wrench --rws ... --grid ...        wrench feasible workspace
     polycdpr workspace ROBOT --twist --wrench --rts ... --rws ... --grid ...   both at once
     polycdpr workspace ... --cross-check [--max-poses N]    every backend, exit 1 on disagreement
+    polycdpr workspace ... --capacity [--plot F.png]        the twist capacity over the grid
+    polycdpr show-result FILE         the setting and the summary of a result file (.npz, .csv)
     polycdpr size ROBOT --grid ... --rts ... (--rws ... | --accel ...)   winch requirements
     polycdpr certify ROBOT --region ... --rts ... [--wrench --rws ...]  certified workspace
     polycdpr capacity ROBOT --pose ... [--rts ...] [--rws ...] [--payload KG@x,y,z]
@@ -25,6 +27,9 @@ checks that let its errors name the option; the shared helpers are in
 ``ROBOT`` is a bundled robot's name or a path to a robot file: TOML, a CASPR
 model (``NAME_bodies.xml`` or ``NAME_cables.xml``) or a WireX ``.wcrfx`` file.  The set,
 pose and grid syntax is :mod:`polycdpr.cli_parse`'s (and ``docs/tutorial.md``).
+``--strict`` (``check``, ``capacity``, ``workspace``) refuses a pose outside the frame
+of exit points instead of warning.  Cables, facets and rows are numbered from 1 in
+everything printed.
 
 Exit status: 0 success (``check``, ``wrench``: feasible), 1 a negative answer
 (``check``, ``wrench``: not feasible; ``paper``: a statement does not hold;
@@ -41,6 +46,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import itertools
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -52,8 +58,10 @@ from polycdpr.cli_common import (
     Parser,
     add_method_option,
     add_set_options,
+    add_strict_option,
     add_wrench_options,
     at_pose,
+    check_in_frame,
     check_method,
     constant_wrench,
     describe_set,
@@ -72,6 +80,7 @@ from polycdpr.cli_common import (
     wrench_sets,
 )
 from polycdpr.cli_design import DESIGN_SUBCOMMANDS
+from polycdpr.cli_result import RESULT_SUBCOMMANDS, capacity_figure, capacity_text
 from polycdpr.errors import PolycdprError
 
 # numpy and the analysis modules are imported inside the commands: '--help' and
@@ -149,6 +158,7 @@ def _add_check(sub: Any) -> None:
     add_method_option(p)
     p.add_argument("--cross-check", action="store_true",
                    help="run every backend and fail if they disagree")
+    add_strict_option(p)
     p.set_defaults(func=_cmd_check)
 
 
@@ -191,6 +201,7 @@ def _cmd_check(args: argparse.Namespace, out: TextIO) -> int:
         check_method(twist.BACKENDS, args.method, "--method")
     r = robot_argument(args.robot)
     position, orientation = parse_pose(args.pose, r.dp, r.pattern.orientation, "--pose")
+    check_in_frame(r, position, "--pose", args.strict, args.tol)
     rts, acvs = twist_sets(r, args)
     J = at_pose(lambda: r.jacobian(position, orientation), position)
     if args.cross_check:
@@ -463,6 +474,14 @@ def _add_workspace(sub: Any) -> None:
     p.add_argument("--plot", metavar="FILE",
                    help="write a picture of the workspace (.png, .pdf or .svg): a map for a "
                    "planar robot, a grid of z slices for a spatial one")
+    p.add_argument(
+        "--capacity", action="store_true",
+        help="also map the capacity: the twist capacity (the largest feasible scale of the "
+        "RTS, saved as the metric 'capacity', >= 1 where twist feasible) and, with --wrench, "
+        "the wrench capacity margin (which is the wrench-space margin itself); printed as a "
+        "range and, with --plot, drawn as a map or slices on the capacity scale (the twist "
+        "capacity's when both tests run)",
+    )
     p.add_argument("--plot-3d", action="store_true",
                    help="with --plot on a spatial robot: a 3-D view of the boundary of the "
                    "feasible region (needs scikit-image) instead of slices")
@@ -481,6 +500,7 @@ def _add_workspace(sub: Any) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar (it appears on a "
                    "terminal once a sweep has run for a second)")
+    add_strict_option(p)
     dist = p.add_mutually_exclusive_group()
     dist.add_argument("--workers", type=int, metavar="N",
                       help="sweep on a local Dask cluster of N worker processes (needs the "
@@ -800,16 +820,26 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         raise CommandError("--plot-3d chooses the kind of --plot: give --plot FILE too")
     if args.plot_3d and r.dp != 3:
         raise CommandError("--plot-3d draws spatial workspaces (this robot is planar)")
+    if args.capacity and do_wrench and w_method != "wrench-space":
+        raise CommandError(f"--capacity: the wrench capacity margin is the margin of the "
+                           f"wrench-space backend: drop --wrench-method {w_method}")
+    if args.capacity and args.plot_3d:
+        raise CommandError("--capacity maps the capacity on slices; --plot-3d draws only "
+                           "the boundary of the feasible region: drop one of them")
     bounds = r.workspace_bounds if r.workspace_bounds is not None else grid_bounds(r, args.grid)
     axes = parse_grid(args.grid, r.dp, bounds, "--grid")
     orientation = orientation_argument(r, args.orientation)
+    # the frame is a box: the grid is inside when its corners are
+    check_in_frame(r, list(itertools.product(*((a[0], a[-1]) for a in axes))), "--grid",
+                   args.strict, args.tol)
     spec = np.array([[a[0], a[-1], a.size] for a in axes])
     poses = workspace.grid(spec, orientation=orientation)
     loads: dict[str, Any] = {"gravity": uses_gravity(args),
                              "external_wrench": constant_wrench(r, args)} if do_wrench else {}
     conds: list[Any] = []
     if do_twist:
-        conds.append(workspace.twist_condition(rts, acvs, method=t_method, tol=args.tol))
+        conds.append(workspace.twist_condition(rts, acvs, method=t_method, tol=args.tol,
+                                               capacity=args.capacity))
     if do_wrench:
         conds.append(workspace.wrench_condition(rws, tensions, method=w_method, tol=args.tol,
                                                 **loads))
@@ -877,11 +907,14 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         wm = ws.per_condition["wrench"].margin
         unit = {"wrench-space": f"capacity margin, {_margin_units(r)}",
                 "tension-space": "tension margin, N"}.get(w_method, f"{w_method} margin")
-        out.write(f"wrench margin: min {wm.min() + 0.0:.6g}, max {wm.max() + 0.0:.6g} ({unit})\n")
+        what = "wrench capacity margin" if args.capacity else "wrench margin"
+        out.write(f"{what}: min {wm.min() + 0.0:.6g}, max {wm.max() + 0.0:.6g} ({unit})\n")
     if do_twist:
         out.write("max MRCV: " + ", ".join(f"cable {i + 1}: {v:.6g}"
                                            for i, v in enumerate(ws.mrcv.max(axis=0)))
                   + " m/s\n")
+    if args.capacity and do_twist:
+        out.write(capacity_text(ws.metrics["capacity"]) + "\n")
     for line in agreement:
         out.write(line + "\n")
     if out_path is not None:
@@ -901,8 +934,12 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         what = ("twist and wrench" if do_twist and do_wrench else "wrench" if do_wrench
                 else "twist") + " feasible workspace" + (
                     " within the cable length limits" if lengths else "")
+        if args.capacity:
+            what = "twist capacity" if do_twist else "wrench capacity margin"
         title = "\n".join([f"{r.name}: {what}", *textwrap.wrap("; ".join(sets), 100)])
-        if r.dp == 3:
+        if args.capacity:
+            fig = capacity_figure(ws, r, do_twist, title, _margin_units(r, short=True))
+        elif r.dp == 3:
             try:
                 fig = plot_spatial.plot_workspace(
                     ws, r, "3d" if args.plot_3d else "slices", title=title)
@@ -1032,7 +1069,7 @@ def _cmd_convert(args: argparse.Namespace, out: TextIO) -> int:
 #: the subcommands, in the order of ``--help``; each registers its own parser
 SUBCOMMANDS: list[Callable[[Any], None]] = [
     _add_paper, _add_robots, _add_show, _add_check, _add_wrench, _add_workspace, _add_convert,
-    *DESIGN_SUBCOMMANDS,
+    *DESIGN_SUBCOMMANDS, *RESULT_SUBCOMMANDS,
 ]
 
 

@@ -22,6 +22,10 @@ from polycdpr.tolerance import along, rtol
 
 __all__ = ["MAX_BOX_VERTEX_DIM", "Box"]
 
+#: a box of more coordinates is shown by its ranges in ``repr`` (a tension box of a
+#: 12-cable robot still shows its bounds)
+_REPR_MAX_COORDINATES = 12
+
 FloatArray = NDArray[np.float64]
 
 #: largest number of non-degenerate axes for which ``Box.vertices`` lists its 2^d corners
@@ -144,4 +148,8 @@ class Box(Zonotope):
         return Box(self._lo[idx], self._hi[idx])
 
     def __repr__(self) -> str:
-        return f"Box(lo={self._lo.tolist()}, hi={self._hi.tolist()})"
+        if self._lo.size <= _REPR_MAX_COORDINATES:
+            return f"Box(lo={self._lo.tolist()}, hi={self._hi.tolist()})"
+        # a notebook shows the repr of a box of hundreds of coordinates: its ranges only
+        return (f"Box(ambient_dim={self._lo.size}, lo in [{self._lo.min():g}, "
+                f"{self._lo.max():g}], hi in [{self._hi.min():g}, {self._hi.max():g}])")
