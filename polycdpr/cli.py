@@ -849,7 +849,28 @@ def _add_paper(sub: Any) -> None:
     p.add_argument("--future-work", action="store_true",
                    help="also the paper's future work: a disc (ball) RTS of radius 1 m/s, its "
                    "MRCV, TFW and polygon approximations (future-disc-rts.png)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (it appears on a "
+                   "terminal once the reproduction has run for a second)")
     p.set_defaults(func=_cmd_paper)
+
+
+def _paper_progress(total: int, quiet: bool) -> tuple[Callable[[int, int, str], None] | None,
+                                                      Any]:
+    """A callback ``(done, total, step)`` over the paper's steps and its tqdm bar on stderr,
+    shown once the run has lasted :data:`PROGRESS_DELAY` seconds; none when quiet or not
+    on a terminal."""
+    if quiet or not sys.stderr.isatty():
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False, delay=PROGRESS_DELAY,
+               desc="paper")
+
+    def update(done: int, _total: int, step: str) -> None:
+        bar.set_postfix_str(step, refresh=False)
+        bar.update(done - bar.n)
+
+    return update, bar
 
 
 def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
@@ -863,13 +884,21 @@ def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
     target = Path(args.out)
     if target.exists() and not target.is_dir():
         raise CommandError(f"--out: {args.out!r} exists and is not a folder")
-    from polycdpr import paper
+    from polycdpr import paper, paper_future
 
-    results = paper.reproduce(target, grid=(int(counts[0]), int(counts[1])), dpi=args.dpi)
-    if args.future_work:
-        from polycdpr import paper_future
-
-        results = [*results, *paper_future.reproduce(target, dpi=args.dpi)]
+    total = paper.STEPS + (paper_future.STEPS if args.future_work else 0)
+    update, bar = _paper_progress(total, args.quiet)
+    try:
+        results = paper.reproduce(target, grid=(int(counts[0]), int(counts[1])), dpi=args.dpi,
+                                  progress=update)
+        if args.future_work:
+            after = None if update is None else (
+                lambda done, _t, step: update(paper.STEPS + done, total, step))
+            results = [*results, *paper_future.reproduce(target, dpi=args.dpi,
+                                                         progress=after)]
+    finally:
+        if bar is not None:
+            bar.close()
     out.write(paper.format_table(results) + "\n")
     out.write(f"figures written to {target}\n")
     return 0 if all(r.holds for r in results) else 1

@@ -28,6 +28,7 @@ Machine Science 53, pp. 128-139, Springer (HAL hal-01757798).
 from __future__ import annotations
 
 import textwrap
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,7 @@ from numpy.typing import NDArray
 
 from polycdpr import tolerance
 from polycdpr.errors import BackendDisagreement, InvalidInputError
+from polycdpr.plot_spatial import DEFAULT_DPI, save_figure
 from polycdpr.robot.protocol import Robot
 
 __all__ = [
@@ -47,6 +49,7 @@ __all__ = [
     "FIG6_LIMITS",
     "ROBOT",
     "RTS_HALF_WIDTH",
+    "STEPS",
     "StatementResult",
     "format_table",
     "reproduce",
@@ -70,8 +73,14 @@ FIG6_LIMITS = (1.1, 1.2, 1.3, float(np.sqrt(2.0)))
 BELOW_SQRT2 = 1e-3
 #: poses of each Fig. 6 grid cross-checked by every backend (LP included), one by one
 SUBSAMPLE = 8
+#: the steps :func:`reproduce` reports to its ``progress`` callback: Figs. 3, 4, 5, each
+#: limit of Fig. 6, Fig. 6 itself and the closing cross-check statement
+STEPS = 3 + len(FIG6_LIMITS) + 2
 
 SQRT2 = float(np.sqrt(2.0))
+#: contour levels of Fig. 4 (m/s): round values, and the largest MRCV sqrt(2) on top
+FIG4_LEVELS = (*np.round(np.arange(1.0, 1.4 + 1e-9, 0.05), 2).tolist(), SQRT2)
+_RTS_TEXT = r"$|\dot x|, |\dot y| \leq 1$ m/s"
 
 
 @dataclass(frozen=True)
@@ -104,6 +113,14 @@ class _Tally:
     max_margin_difference: float = 0.0
     poses_all_backends: int = 0
     disagreements_all_backends: int = 0
+    progress: Callable[[int, int, str], None] | None = None
+    done: int = 0
+
+    def step(self, label: str) -> None:
+        """One step of :data:`STEPS` done: tell the progress callback."""
+        self.done += 1
+        if self.progress is not None:
+            self.progress(self.done, STEPS, label)
 
     def sweep(self, robot: Robot, poses: Any, rts: Any, acvs: Any) -> Any:
         ws, diff, bad = _cross_checked_sweep(robot, poses, rts, acvs)
@@ -230,10 +247,10 @@ def _fig3(robot: Robot, rts: Any, acvs: Any, dpi: int, out: Path, tally: _Tally
     plot.plot_robot(robot, FIG3_POSE, ax=ax, title="(a) robot configuration")
     ax = fig.add_subplot(2, 3, 2)
     plot.plot_polytope(rts, ax, labels=[r"$\dot x_P$ (m/s)", r"$\dot y_P$ (m/s)"])
-    ax.set_title("(b) RTS")
+    ax.set_title(f"(b) RTS {_RTS_TEXT}")
     ax = fig.add_subplot(2, 3, 3, projection="3d")
     plot.plot_polytope(V, ax, labels=labels, color="C1")
-    ax.set_title("(c) RCVS in the cable velocity space")
+    ax.set_title("(c) RCVS = J RTS (cable velocities)")
     # at full size with dense ticks the third axis label is cut off
     ax.set_box_aspect(None, zoom=0.88)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
@@ -242,8 +259,9 @@ def _fig3(robot: Robot, rts: Any, acvs: Any, dpi: int, out: Path, tally: _Tally
         ax = fig.add_subplot(2, 3, 4 + k)
         plot.plot_polytope(V, ax, dims=(i, j), labels=[labels[i], labels[j]], color="C1")
         ax.set_title(f"({'def'[k]}) RCVS in the $(\\dot l_{i + 1}, \\dot l_{j + 1})$ plane")
-    fig.suptitle(f"Fig. 3: RTS and RCVS of paper-planar at P = {FIG3_POSE} m")
-    fig.savefig(out / "fig3.png", dpi=dpi)
+    fig.suptitle(f"Fig. 3: RTS {_RTS_TEXT} and its RCVS, paper-planar at P = {FIG3_POSE} m "
+                 "(a point mass: no orientation)")
+    save_figure(fig, out / "fig3.png", dpi=dpi, compact=True)
 
     # the range of J is a plane of R^3: distances of the RCVS vertices to it
     Q, _ = np.linalg.qr(J)
@@ -292,12 +310,13 @@ def _fig4(robot: Robot, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
     x, y = poses.axes
     fields = np.stack([ws.reshape(mrcv[:, i]).T for i in range(robot.m)])
     fig = plot.plot_scalar_fields(
-        x, y, fields, titles=[f"MRCV of cable {i + 1}" for i in range(robot.m)],
-        label="MRCV (m/s)", levels=np.linspace(1.0, SQRT2, 9), exit_points=robot.exit_points,
+        x, y, fields, titles=[f"cable {i + 1}: MRCV for the RTS {_RTS_TEXT}"
+                              for i in range(robot.m)],
+        label="MRCV (m/s)", levels=FIG4_LEVELS, exit_points=robot.exit_points,
     )
-    fig.suptitle(r"Fig. 4: maximum required cable velocity for the RTS $|\dot x|, |\dot y| \leq 1$"
-                 " m/s (cable speed limits not involved)")
-    fig.savefig(out / "fig4.png", dpi=dpi)
+    fig.suptitle(f"Fig. 4: maximum required cable velocity (MRCV) of paper-planar for the RTS "
+                 f"{_RTS_TEXT} (no cable speed limits involved)")
+    save_figure(fig, out / "fig4.png", dpi=dpi, compact=True)
 
     top = mrcv.max(axis=0)
     ok_le = bool(np.all(top <= SQRT2 * (1 + tolerance.rtol())))
@@ -411,12 +430,18 @@ def _fig5(robot: Robot, rts: Any, dpi: int, out: Path, tally: _Tally) -> list[St
         names = [f"cable {i + 1} {s}" for s in ("max", "min") for i in range(robot.m)]
         plot.plot_rts_in_ats(ats, rts, ax, line_labels=names, feasible=verdicts[-1],
                              window=[-2.4, 2.4, -2.4, 2.4])
-        ax.set_title(f"({'bd'[k]}) RTS and ATS: "
-                     + ("twist feasible" if verdicts[-1] else "not twist feasible"))
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize="x-small", ncol=4)
-    fig.suptitle(f"Fig. 5: ATS for cable velocity limits (ACVS) ±{FIG5_LIMIT} m/s and the RTS "
-                 r"$|\dot x|, |\dot y| \leq 1$ m/s")
-    fig.savefig(out / "fig5.png", dpi=dpi)
+        ax.set_title(f"({'bd'[k]}) ATS (ACVS ±{FIG5_LIMIT} m/s) and RTS: "
+                     + ("twist feasible" if verdicts[-1] else "not twist feasible"),
+                     fontsize="medium")
+        # ATS and RTS first, then the cables' lines in cable order
+        handles, texts = ax.get_legend_handles_labels()
+        order = sorted(range(len(texts)), key=lambda i: (texts[i] not in ("ATS", "RTS"),
+                                                         texts[i]))
+        ax.legend([handles[i] for i in order], [texts[i] for i in order], loc="upper center",
+                  bbox_to_anchor=(0.5, -0.16), fontsize="x-small", ncol=4)
+    fig.suptitle(f"Fig. 5: ATS of paper-planar for cable velocity limits (ACVS) ±{FIG5_LIMIT} "
+                 f"m/s and the RTS {_RTS_TEXT}")
+    save_figure(fig, out / "fig5.png", dpi=dpi, compact=True)
 
     def mtext(k: int) -> str:
         return ", ".join(f"{n} {m:+.6g}" for n, m in margins[k].items()) + " m/s"
@@ -449,10 +474,11 @@ def _fig5(robot: Robot, rts: Any, dpi: int, out: Path, tally: _Tally) -> list[St
 
 def _fig6(robot: Robot, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
           ) -> list[StatementResult]:
-    from polycdpr import plot
+    from polycdpr import plot, twist
 
     masks: dict[str, NDArray[np.bool_]] = {}
     margins: dict[str, NDArray[np.float64]] = {}
+    conditions: dict[str, Any] = {}
     fractions, flat = [], []
     for lim in FIG6_LIMITS:
         acvs = _box(lim, robot.m)
@@ -461,20 +487,25 @@ def _fig6(robot: Robot, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
         tally.poses_all_backends += n
         tally.disagreements_all_backends += bad
         name = r"$\sqrt{2}$" if lim == SQRT2 else f"{lim:g}"
-        masks[f"ACVS ±{name} m/s"] = ws.reshape().T
-        margins[f"ACVS ±{name} m/s"] = ws.reshape(ws.margin).T
+        key = f"RTS ±1 m/s, ACVS ±{name} m/s"
+        masks[key] = ws.reshape().T
+        margins[key] = ws.reshape(ws.margin).T
+        conditions[key] = twist.tfw_conditions(robot, rts, acvs)
         fractions.append(ws.fraction)
         flat.append(ws.feasible)
+        tally.step(f"Fig. 6, limit {lim:.4g} m/s")
     # sqrt(2) is the threshold, not merely enough: just below it some pose fails
     below_lim = SQRT2 * (1.0 - BELOW_SQRT2)
     below = tally.sweep(robot, poses, rts, _box(below_lim, robot.m))
     x, y = poses.axes
     fig = plot.plot_workspace_masks(x, y, masks, margins=margins, exit_points=robot.exit_points,
                                     feasible_label="twist feasible",
-                                    infeasible_label="not twist feasible")
-    fig.suptitle("Fig. 6: twist feasible workspace of paper-planar for the RTS "
-                 r"$|\dot x|, |\dot y| \leq 1$ m/s and four cable velocity limits (ACVS)")
-    fig.savefig(out / "fig6.png", dpi=dpi)
+                                    infeasible_label="not twist feasible",
+                                    conditions=conditions)
+    fig.suptitle(f"Fig. 6: twist feasible workspace of paper-planar for the RTS {_RTS_TEXT} "
+                 "and four cable velocity limits (ACVS); boundaries from the closed-form "
+                 "conditions of Sec. 3.2")
+    save_figure(fig, out / "fig6.png", dpi=dpi, compact=True)
     nested = all(bool(np.all(flat[k] <= flat[k + 1])) for k in range(len(flat) - 1))
     increasing = all(fractions[k] < fractions[k + 1] for k in range(len(fractions) - 1))
     ftext = ", ".join(f"{lim:.4g}: {f:.4f}" for lim, f in zip(FIG6_LIMITS, fractions,
@@ -502,7 +533,8 @@ def _fig6(robot: Robot, poses: Any, rts: Any, dpi: int, out: Path, tally: _Tally
 def reproduce(
     out_dir: str | Path,
     grid: tuple[int, int] = (150, 110),
-    dpi: int = 150,
+    dpi: int = DEFAULT_DPI,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> list[StatementResult]:
     """Reproduce Figs. 3 to 6 of the seed paper and check its statements.
 
@@ -515,6 +547,11 @@ def reproduce(
         frame (one pose per cell centre).
     dpi : int
         Resolution of the PNG files.
+    progress : callable, optional
+        Called as ``progress(done, STEPS, step)`` after each of the :data:`STEPS`
+        steps (the figures, each limit of Fig. 6, the last statement), ``step``
+        naming the one just done; the default is silent (``polycdpr paper`` draws a
+        bar with it on a terminal).
 
     Returns
     -------
@@ -536,11 +573,17 @@ def reproduce(
     robot = load_robot(ROBOT)
     rts = _box(RTS_HALF_WIDTH, robot.n)
     poses = _grid(robot, grid)
-    tally = _Tally()
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be callable or None, got {progress!r}")
+    tally = _Tally(progress=progress)
     results = _fig3(robot, rts, _box(FIG5_LIMIT, robot.m), dpi, out, tally)
+    tally.step("Fig. 3")
     results += _fig4(robot, poses, rts, dpi, out, tally)
+    tally.step("Fig. 4")
     results += _fig5(robot, rts, dpi, out, tally)
+    tally.step("Fig. 5")
     results += _fig6(robot, poses, rts, dpi, out, tally)
+    tally.step("Fig. 6")
     t = tally
     results.append(StatementResult(
         "Sec. 3: feasibility tested in the cable velocity space (Problem 1) and in the twist "
@@ -552,6 +595,7 @@ def reproduce(
         t.grid_disagreements == 0 and t.disagreements_all_backends == 0,
         "all",
     ))
+    tally.step("statements")
     return results
 
 

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import functools
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,7 @@ from numpy.typing import NDArray
 
 from polycdpr import tolerance
 from polycdpr.errors import InvalidInputError
+from polycdpr.plot_spatial import DEFAULT_DPI, save_figure
 from polycdpr.robot.protocol import Robot
 
 __all__ = [
@@ -288,7 +290,7 @@ def statements(grid: tuple[int, int] = (71, 51)) -> list[Any]:
     ]
 
 
-def figure(out: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = 72) -> Path:
+def figure(out: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = DEFAULT_DPI) -> Path:
     """Draw the future-work figure to ``out`` (a PNG path) and return the path.
 
     Left: the ATS at the pose of Fig. 5c for limits 1.3 m/s with the disc inside
@@ -307,29 +309,32 @@ def figure(out: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = 72) -> 
     V = f5["ats"].vertices
     order = np.argsort(np.arctan2(V[:, 1] - V[:, 1].mean(), V[:, 0] - V[:, 0].mean()))
     ax.add_patch(Polygon(V[order], closed=True, fc="tab:green", alpha=0.25, ec="tab:green",
-                         label=f"ATS (limits ±{FIG5_LIMIT} m/s)"))
+                         label=f"ATS (ACVS ±{FIG5_LIMIT} m/s)"))
     ax.add_patch(Circle((0.0, 0.0), DISC_RADIUS, fc="tab:blue", alpha=0.35, ec="tab:blue",
-                        label="disc RTS ||t|| ≤ 1 m/s (feasible)"))
+                        label=r"disc RTS $\|(\dot x, \dot y)\|_2 \leq 1$ m/s (feasible)"))
     ax.add_patch(Polygon([[-1, -1], [1, -1], [1, 1], [-1, 1]], closed=True, fill=False,
-                         ec="tab:red", ls="--", label="box RTS (not feasible)"))
+                         ec="tab:red", ls="--",
+                         label=r"box RTS $|\dot x|, |\dot y| \leq 1$ m/s (not feasible)"))
     ax.set_xlim(-2.0, 2.0)
     ax.set_ylim(-2.0, 2.0)
     ax.set_aspect("equal")
-    ax.set_xlabel("ẋ (m/s)")
-    ax.set_ylabel("ẏ (m/s)")
-    ax.set_title(f"P = {FIG5C_POSE} m (Fig. 5c)")
-    ax.legend(loc="lower left", fontsize="x-small")
+    ax.set_xlabel(r"$\dot x_P$ (m/s)")
+    ax.set_ylabel(r"$\dot y_P$ (m/s)")
+    ax.set_title(f"ATS and RTS at P = {FIG5C_POSE} m (Fig. 5c)", fontsize="medium")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize="x-small")
     robot = _robot()
     P = _grid(robot, grid)
     ax = fig.add_subplot(1, 3, 2)
     nx, ny = grid
-    sc = ax.pcolormesh(P[:, 0].reshape(nx, ny), P[:, 1].reshape(nx, ny),
-                       box.max(axis=1).reshape(nx, ny), cmap="viridis", vmin=1.0,
-                       vmax=float(np.sqrt(2.0)), shading="nearest")
-    fig.colorbar(sc, ax=ax, label="largest MRCV, box RTS (m/s)")
+    levels = np.append(np.round(np.arange(1.0, 1.4 + 1e-9, 0.05), 2), np.sqrt(2.0))
+    sc = ax.contourf(P[:, 0].reshape(nx, ny), P[:, 1].reshape(nx, ny),
+                     box.max(axis=1).reshape(nx, ny), levels=levels, cmap="viridis")
+    cb = fig.colorbar(sc, ax=ax, label="largest MRCV, box RTS (m/s)")
+    cb.set_ticks([1.0, 1.1, 1.2, 1.3, 1.4])
     ax.set_aspect("equal")
-    ax.set_title(f"largest MRCV: box up to {box.max():.3f} m/s,\ndisc {disc.max():.3f} m/s "
-                 "at every pose", fontsize="medium")
+    ax.set_title(r"largest MRCV of the box RTS $|\dot x|, |\dot y| \leq 1$ m/s:"
+                 f"\nup to {box.max():.3f} m/s; the disc's is {disc.max():.3f} m/s everywhere",
+                 fontsize="medium")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax = fig.add_subplot(1, 3, 3)
@@ -343,20 +348,30 @@ def figure(out: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = 72) -> 
     for b in brackets[::3]:
         ax.annotate(f"{b.conditions}", (b.sides, b.circumscribed), textcoords="offset points",
                     xytext=(0, 6), fontsize="x-small", ha="center")
-    ax.set_title(f"k-gons at Fig. 5c, limits {FIG5_LIMIT} m/s\n(labels: conditions)",
-                 fontsize="medium")
+    ax.set_title(f"k-gon RTS bracketing the disc at Fig. 5c,\nACVS ±{FIG5_LIMIT} m/s "
+                 "(labels: number of conditions)", fontsize="medium")
     ax.legend(fontsize="x-small")
     fig.suptitle("Future work of the seed paper: a disc of required twists (paper-planar)")
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi, compact=True)
     return path
 
 
-def reproduce(out_dir: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = 72
-              ) -> list[Any]:
+#: the steps :func:`reproduce` reports to its ``progress`` callback
+STEPS = 2
+
+
+def reproduce(out_dir: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = DEFAULT_DPI,
+              progress: Callable[[int, int, str], None] | None = None) -> list[Any]:
     """The future-work statements and ``future-disc-rts.png`` in ``out_dir``, in the
     shape of :func:`polycdpr.paper.reproduce` (a list of StatementResult), for
-    ``polycdpr paper``."""
+    ``polycdpr paper``; ``progress(done, STEPS, step)`` is called after the figure and
+    after the statements."""
     figure(Path(out_dir) / "future-disc-rts.png", grid=grid, dpi=dpi)
-    return statements(grid=grid)
+    if progress is not None:
+        progress(1, STEPS, "future work: figure")
+    out = statements(grid=grid)
+    if progress is not None:
+        progress(2, STEPS, "future work: statements")
+    return out

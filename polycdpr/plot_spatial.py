@@ -61,8 +61,13 @@ _AXIS_NAMES = ("x", "y", "z")
 _CMAP = "RdBu"
 
 
-def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
+def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI, *,
+                compact: bool = False) -> Path:
     """Write ``fig`` to ``path`` as PNG, PDF or SVG (chosen by the suffix).
+
+    ``compact=True`` writes a PNG with a palette of 256 colours (no dithering):
+    line and contour figures look the same at about a third of the size (the
+    paper's figures in the documentation); smooth shading may band.
 
     Examples
     --------
@@ -80,7 +85,21 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
         )
     if isinstance(dpi, bool) or not isinstance(dpi, (int, np.integer)) or not 20 <= dpi <= 1200:
         raise InvalidInputError(f"dpi must be an integer in [20, 1200], got {dpi!r}")
-    fig.savefig(p, dpi=int(dpi), format=p.suffix.lower()[1:])
+    fmt = p.suffix.lower()[1:]
+    if not (compact and fmt == "png"):
+        fig.savefig(p, dpi=int(dpi), format=fmt)
+        return p
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=int(dpi), format="png")
+    buf.seek(0)
+    with Image.open(buf) as img:
+        pal = img.convert("RGB").quantize(256, method=Image.Quantize.FASTOCTREE,
+                                          dither=Image.Dither.NONE)
+        pal.save(p, format="PNG", optimize=True)
     return p
 
 
