@@ -426,7 +426,9 @@ def _add_workspace(sub: Any) -> None:
     p.add_argument("--out", metavar="FILE", help="write per-pose results (.npz or .csv)")
     p.add_argument("--plot", metavar="FILE",
                    help="write a picture of the workspace (.png, .pdf or .svg): a map for a "
-                   "planar robot, a grid of z slices for a spatial one")
+                   "planar robot, a grid of z slices for a spatial one; .html: an "
+                   "interactive 3-D view of a spatial one (needs plotly: pip install "
+                   "polycdpr[interactive])")
     p.add_argument("--plot-3d", action="store_true",
                    help="with --plot on a spatial robot: a 3-D view of the boundary of the "
                    "feasible region (needs scikit-image) instead of slices")
@@ -691,8 +693,20 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
             raise CommandError(f"{opt}: {target!r} is a folder, not a file name")
     from polycdpr.plot_spatial import SAVE_SUFFIXES
 
-    if args.plot and Path(args.plot).suffix.lower() not in SAVE_SUFFIXES:
-        raise CommandError(f"--plot: {args.plot!r} must end in {', '.join(SAVE_SUFFIXES)}")
+    html = bool(args.plot) and Path(args.plot).suffix.lower() == ".html"
+    if args.plot and not html and Path(args.plot).suffix.lower() not in SAVE_SUFFIXES:
+        raise CommandError(f"--plot: {args.plot!r} must end in {', '.join(SAVE_SUFFIXES)} "
+                           "(or .html, an interactive 3-D view of a spatial workspace)")
+    if html and r.dp != 3:
+        raise CommandError("--plot: a .html file is the interactive 3-D view of a spatial "
+                           f"workspace; this robot is planar (use {', '.join(SAVE_SUFFIXES)})")
+    if html:
+        from polycdpr.plot_html import require_plotly
+
+        try:  # before the sweep, not after it
+            require_plotly()
+        except ImportError as exc:
+            raise CommandError(f"--plot: {exc}") from None
     if args.plot_3d and not args.plot:
         raise CommandError("--plot-3d chooses the kind of --plot: give --plot FILE too")
     if args.plot_3d and r.dp != 3:
@@ -790,23 +804,26 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         _write_results(out_path, ws, args)
         out.write(f"wrote {out_path}\n")
     if args.plot:
-        import textwrap
-
         from polycdpr import plot, plot_spatial
 
         sets = ([f"RTS {describe_set(rts)}, ACVS {describe_set(acvs)} m/s"] if do_twist else []
                 ) + ([f"RWS {_describe_rws(rws, r)}, tensions {describe_set(tensions)} N"
                       + ("" if external_text(r, args) == "none"
                          else f", external {external_text(r, args)}")] if do_wrench else [])
-        sets += [f"orientation {_orientation_text(orientation)}"] if orientation is not None \
-            else []
+        if orientation is not None or r.n > r.dp:
+            sets.append("orientation " + ("identity" if orientation is None and r.dp == 3
+                                          else "0 rad" if orientation is None
+                                          else _orientation_text(orientation)))
         what = ("twist and wrench" if do_twist and do_wrench else "wrench" if do_wrench
                 else "twist") + " feasible workspace"
-        title = "\n".join([f"{r.name}: {what}", *textwrap.wrap("; ".join(sets), 100)])
+        # wrapped to the figure's width by the plot functions
+        title = "\n".join([f"{r.name}: {what}", "; ".join(sets)])
         if r.dp == 3:
             try:
                 fig = plot_spatial.plot_workspace(
-                    ws, r, "3d" if args.plot_3d else "slices", title=title)
+                    ws, r, "3d" if args.plot_3d or html else "slices",
+                    title=title if html else plot_spatial.math_text(title),
+                    save=args.plot if html else None)
             except ImportError as exc:
                 raise CommandError(f"--plot-3d: {exc}") from None
         else:
@@ -823,9 +840,18 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
                 masks = {_panel_label(acvs, "cable speed limits", "m/s"): ws.reshape().T}
                 fields = dict.fromkeys(masks, ws.margin)
             margins = {k: ws.reshape(v).T for k, v in fields.items()}
-            fig = plot.plot_workspace_masks(axes[0], axes[1], masks, margins=margins,
-                                            exit_points=r.exit_points, title=title)
-        plot_spatial.save_figure(fig, args.plot)
+            conds = plot.closed_form_conditions(r, rts, acvs) if do_twist and not do_wrench \
+                else None
+            style = {"margins": margins, "exit_points": r.exit_points,
+                     "title": plot_spatial.math_text(title)}
+            try:  # the boundary from the closed-form conditions where they hold
+                fig = plot.plot_workspace_masks(
+                    axes[0], axes[1], masks, orientation=orientation, **style,
+                    conditions=None if conds is None else dict.fromkeys(masks, conds))
+            except PolycdprError:
+                fig = plot.plot_workspace_masks(axes[0], axes[1], masks, **style)
+        if not html:
+            plot_spatial.save_figure(fig, args.plot)
         out.write(f"wrote {args.plot}\n")
     if not agreed:
         out.write("cross-check: the backends DISAGREE (see above)\n")

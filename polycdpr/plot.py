@@ -33,6 +33,7 @@ from polycdpr.robot.protocol import Robot
 
 __all__ = [
     "affine_dimension",
+    "closed_form_conditions",
     "order_polygon",
     "plot_polytope",
     "plot_projections",
@@ -771,6 +772,19 @@ def _condition_grid(conditions: Any, x: ArrayLike, y: ArrayLike, orientation: An
     return xs, ys, G.reshape(ys.size, xs.size, -1)
 
 
+def closed_form_conditions(robot: Any, rts: Any, acvs: Any) -> list[Any] | None:
+    """The TFW conditions of :func:`polycdpr.twist.tfw_conditions` for a planar map,
+    or None where they do not exist (a non-polyhedral RTS or ACVS, a spatial robot)."""
+    from polycdpr import twist
+
+    if getattr(robot, "dp", None) != 2:
+        return None
+    try:
+        return twist.tfw_conditions(robot, rts, acvs)
+    except InvalidInputError:
+        return None
+
+
 def tfw_boundary(
     conditions: Sequence[Any],
     x: ArrayLike,
@@ -944,7 +958,8 @@ def _closed_form_region(key: str, conds: Sequence[Any], xs: Float, ys: Float,
     P = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
     at_grid = twist.tfw_values(conds, P, orientation).min(axis=1).reshape(mask.shape)
     scale = max(float(np.abs(at_grid).max()), tolerance.TINY)
-    band = tolerance.threshold(tolerance.rtol(), scale)
+    # the mask may come from an LP backend: verdicts within its accuracy may differ
+    band = tolerance.threshold(tolerance.lp_rtol(), scale)
     wrong = ((at_grid >= 0.0) != mask) & (np.abs(at_grid) > band)
     if wrong.any():
         raise InvalidInputError(
@@ -997,7 +1012,9 @@ def plot_workspace_masks(
         :data:`BOUNDARY_RESOLUTION` points across, outlined by
         :func:`tfw_boundary`), after checking that they give the mask's verdict
         at every grid pose (outside a band of ``rtol`` around 0); a
-        contradiction is an :class:`~polycdpr.errors.InvalidInputError`.
+        contradiction is an :class:`~polycdpr.errors.InvalidInputError`; the
+        band is ``lp_rtol`` of the largest condition value, as the mask may come
+        from an LP backend.
     orientation : optional, the constant orientation the conditions are taken at
 
     Returns
@@ -1044,6 +1061,8 @@ def plot_workspace_masks(
             )
         exact[str(key)] = _closed_form_region(str(key), conds, xs, ys, dict(items)[str(key)],
                                               orientation)
+    from polycdpr.plot_spatial import math_text
+
     n = len(items)
     if overlay:
         fig = Figure(figsize=(5.6, 4.2), layout="constrained")
@@ -1077,14 +1096,19 @@ def plot_workspace_masks(
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         if title:
-            ax.set_title(title)
+            ax.set_title(_wrap_title(math_text(title), fig.get_figwidth()))
         return fig
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    fig = Figure(figsize=(3.6 * cols, 2.8 * rows + 0.8), layout="constrained")
+    width = max(3.6 * cols, 5.2)
+    head = _wrap_title(math_text(title), width) if title else ""
+    # tall enough for the constrained layout to fit titles and legend beside
+    # equal-aspect panels (a tight figure lets them overlap)
+    fig = Figure(figsize=(width, (3.1 if cols > 1 else 3.6) * rows + 1.0
+                          + 0.3 * head.count("\n")), layout="constrained")
     # two unrelated colours (not two shades of one) so that a reader cannot take
     # the background for the feasible region
     colors = {False: "#d9d9d9", True: "#1b7837"}
@@ -1110,10 +1134,27 @@ def plot_workspace_masks(
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.set_title(f"{key}\n{arr.mean():.1%} of the grid poses feasible", fontsize="medium")
+        ax.set_title(f"{math_text(key)}\n{arr.mean():.1%} of the grid poses feasible",
+                     fontsize="medium")
     handles = [Patch(facecolor=colors[True], label=feasible_label),
                Patch(facecolor=colors[False], label=infeasible_label)]
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize="small")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(head)
     return fig
+
+
+def _wrap_title(text: str, width_in: float) -> str:
+    """Each line of ``text`` wrapped to about the figure's width, never inside ``$...$``
+    or an interval ``[lo, hi]``."""
+    import re
+    import textwrap
+
+    chars = max(int(width_in * 10.5), 30)
+    keep = "\u2060"  # stands for a space inside math text while wrapping
+    out = []
+    for line in text.split("\n"):
+        protected = re.sub(r"\$[^$]*\$|\[[^\]]*\]", lambda m: m.group(0).replace(" ", keep),
+                           line)
+        out += [w.replace(keep, " ") for w in textwrap.wrap(protected, chars) or [""]]
+    return "\n".join(out)

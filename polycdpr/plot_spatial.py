@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr._validation import as_finite, as_matrix, as_vector
 from polycdpr.errors import InvalidInputError
+from polycdpr.plot import _wrap_title
 from polycdpr.robot.protocol import Robot
 
 __all__ = [
@@ -43,11 +44,13 @@ __all__ = [
     "SAVE_SUFFIXES",
     "describe_result",
     "isosurface",
+    "math_text",
     "plot_isosurface",
     "plot_margin_map",
     "plot_slices",
     "plot_workspace",
     "save_figure",
+    "workspace_html",
 ]
 
 Float = NDArray[np.float64]
@@ -99,7 +102,12 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI, *,
     with Image.open(buf) as img:
         pal = img.convert("RGB").quantize(256, method=Image.Quantize.FASTOCTREE,
                                           dither=Image.Dither.NONE)
-        pal.save(p, format="PNG", optimize=True)
+    # the octree averages its cells: pure white and black come out a shade off
+    rgb = np.asarray(pal.getpalette() or [], dtype=np.int64).reshape(-1, 3)
+    rgb[(rgb >= 250).all(axis=1)] = 255
+    rgb[(rgb <= 5).all(axis=1)] = 0
+    pal.putpalette(rgb.ravel().tolist())
+    pal.save(p, format="PNG", optimize=True)
     return p
 
 
@@ -162,10 +170,15 @@ def _levels(lo: float, hi: float) -> Float:
 
 
 def _panel(ax: Any, xa: Float, xb: Float, F: Float, norm: Normalize, levels: Float,
-           frame: Float | None, labels: tuple[str, str]) -> Any:
-    """One map of a field ``F`` (len(xa), len(xb)) with its zero contour; returns the mappable."""
+           frame: Float | None, labels: tuple[str, str],
+           boundary: list[Float] | None = None) -> Any:
+    """One map of a field ``F`` (len(xa), len(xb)) with its zero contour (or the given
+    boundary polylines); returns the mappable."""
     cf = ax.contourf(xa, xb, F.T, levels=levels, cmap=_CMAP, norm=norm, extend="neither")
-    if F.min() < 0.0 < F.max():
+    if boundary is not None:
+        for line in boundary:
+            ax.plot(line[:, 0], line[:, 1], color="k", lw=1.4)
+    elif F.min() < 0.0 < F.max():
         ax.contour(xa, xb, F.T, levels=[0.0], colors="k", linewidths=1.4)
     lo = np.array([xa[0], xb[0]])
     hi = np.array([xa[-1], xb[-1]])
@@ -199,6 +212,8 @@ def plot_margin_map(
     robot: Robot | ArrayLike | None = None,
     units: str = "",
     title: str | None = None,
+    conditions: Sequence[Any] | None = None,
+    orientation: Any = None,
 ) -> Figure:
     """A planar workspace map: the margin in colour and the feasible region outlined.
 
@@ -210,6 +225,13 @@ def plot_margin_map(
     robot : optional, anything with ``exit_points`` (m, 2), or the (m, 2) points
     units : unit of the margin for the colour bar, e.g. ``"m/s"``
     title : str, optional; name the sets and limits the map is for
+    conditions : list of TFWCondition, optional
+        The closed-form conditions of the twist feasible workspace the margin is
+        of (:func:`polycdpr.twist.tfw_conditions`): the boundary is then drawn
+        from them (:func:`polycdpr.plot.tfw_boundary`), after checking that they
+        give the margin's verdict at every grid pose (a contradiction is an
+        :class:`~polycdpr.errors.InvalidInputError`).
+    orientation : optional, the constant orientation the conditions are taken at
 
     Returns
     -------
@@ -219,7 +241,9 @@ def plot_margin_map(
     ---------
     Filled contours of the margin at round levels and its zero level set by
     marching squares (matplotlib ``contour``; Lorensen & Cline, 1987, in 2-D),
-    linear inside each cell, so the boundary is placed between grid poses.
+    linear inside each cell, so the boundary is placed between grid poses; with
+    ``conditions``, the boundary is the zero set of the closed-form conditions
+    of the seed paper's Sec. 3.2 instead.
 
     Examples
     --------
@@ -235,11 +259,18 @@ def plot_margin_map(
     fig = Figure(figsize=(5.6, 4.4), layout="constrained")
     ax = fig.add_subplot()
     norm, lo, hi = _scale(M)
-    cf = _panel(ax, xs, ys, M, norm, _levels(lo, hi), frame, ("x (m)", "y (m)"))
+    lines = None
+    if conditions is not None:
+        from polycdpr.plot import _closed_form_region
+
+        lines = _closed_form_region("conditions", conditions, xs, ys, (M >= 0.0).T,
+                                    orientation)[3]
+    cf = _panel(ax, xs, ys, M, norm, _levels(lo, hi), frame, ("x (m)", "y (m)"),
+                boundary=lines)
     _colorbar(fig, cf, ax, units, lo, hi)
     frac = float(np.mean(M >= 0.0))
-    ax.set_title((f"{title}\n" if title else "") + f"margin $\\geq 0$ at {frac:.0%} of the poses",
-                 fontsize="medium")
+    ax.set_title((f"{_wrap_title(title, fig.get_figwidth() * 0.8)}\n" if title else "")
+                 + f"margin $\\geq 0$ at {frac:.0%} of the poses", fontsize="medium")
     return fig
 
 
@@ -332,7 +363,7 @@ def plot_slices(
         panels.append(ax)
     _colorbar(fig, cf, panels, units, lo, hi)
     if title:
-        fig.suptitle(title, fontsize="medium")
+        fig.suptitle(_wrap_title(title, fig.get_figwidth()), fontsize="medium")
     return fig
 
 
@@ -563,7 +594,7 @@ def plot_isosurface(
     ax.set_title(f"feasible at {frac:.0%} of the grid poses (dashed: the grid's box)",
                  fontsize="small")
     if title:
-        fig.suptitle(title, fontsize="medium")
+        fig.suptitle(_wrap_title(title, fig.get_figwidth()), fontsize="medium")
     return fig
 
 
@@ -581,13 +612,23 @@ def _set_text(d: Any) -> str:
                 runs[-1][1] += 1
             else:
                 runs.append([iv, 1])
-        return "box " + " x ".join(f"[{lo:g}, {hi:g}]" + (f"^{k}" if k > 1 else "")
-                                   for (lo, hi), k in runs)
+        return "box " + r" $\times$ ".join(f"[{lo:g}, {hi:g}]" + (f"$^{{{k}}}$" if k > 1 else "")
+                                           for (lo, hi), k in runs)
     return str(d.get("type", "set"))
 
 
+def math_text(text: str) -> str:
+    """The set descriptions of the command line (``box [-1, 1]^3 x [-2, 2]^3``) in
+    matplotlib math text (``box [-1, 1]$^{3}$ $\\times$ [-2, 2]$^{3}$``), for titles."""
+    import re
+
+    out = re.sub(r"\]\^(\d+)", r"]$^{\1}$", text)
+    return re.sub(r"([\])$]) x (?=[\[(])", r"\1 $\\times$ ", out)
+
+
 def describe_result(ws: Any) -> str:
-    """The sets and limits a workspace result is for, from its metadata (may be empty)."""
+    """The sets and limits a workspace result is for, from its metadata (may be empty),
+    as matplotlib math text (``box [-1, 1]$^{2}$``) for titles."""
     meta = getattr(ws, "metadata", None) or {}
     parts = []
     for c in meta.get("conditions", ()):
@@ -595,61 +636,65 @@ def describe_result(ws: Any) -> str:
                           ("tensions", "tensions")):
             if c.get(key):
                 parts.append(f"{name} {_set_text(c[key])}")
-    if meta.get("orientation"):
-        parts.append(f"orientation {meta['orientation']}")
+    ori = _orientation_text(meta.get("orientation"), meta.get("robot") or {})
+    if ori:
+        parts.append(f"orientation {ori}")
     return ", ".join(parts)
 
 
-def plot_workspace(
-    ws: Any,
-    robot: Robot | None = None,
-    kind: str = "auto",
-    *,
-    axis: int = 2,
-    slices: int | Sequence[int] = 6,
-    title: str | None = None,
-    save: str | Path | None = None,
-    dpi: int = DEFAULT_DPI,
-) -> Figure:
-    """The picture of a workspace result: a planar map, a slice grid or a 3-D view.
+def _orientation_text(o: Any, robot: Any) -> str:
+    """A recorded orientation in words: an angle, roll-pitch-yaw of a rotation matrix
+    (``Rz(yaw) Ry(pitch) Rx(roll)``), the count of an orientation axis, or identity."""
+    if o is None:
+        n, dp = robot.get("n"), robot.get("dp")
+        rotates = isinstance(n, int) and isinstance(dp, int) and n > dp
+        return "identity" if rotates else ""
+    if isinstance(o, str):
+        return o
+    if isinstance(o, dict) and "axis" in o:
+        return f"worst of {len(o['axis'])} orientations"
+    a = np.asarray(o, dtype=float) if not isinstance(o, dict) else np.empty(0)
+    if a.size == 1:
+        return f"{float(a.ravel()[0]) + 0.0:.3g} rad"
+    if a.shape == (3, 3) and np.all(np.isfinite(a)):
+        if np.allclose(a, np.eye(3), rtol=0.0, atol=1e-12):
+            return "identity"
+        roll = np.arctan2(a[2, 1], a[2, 2])
+        pitch = np.arctan2(-a[2, 0], np.hypot(a[0, 0], a[1, 0]))
+        yaw = np.arctan2(a[1, 0], a[0, 0])
+        return "roll, pitch, yaw " + ", ".join(f"{v + 0.0:.3g}" for v in (roll, pitch, yaw)) \
+            + " rad"
+    return str(o)
 
-    Parameters
-    ----------
-    ws : WorkspaceResult
-        Read: ``margin`` (N,), ``grid`` (``shape``, ``axes``), ``units``, and
-        ``metadata`` when present.  A grid with an orientation axis is shown by
-        the smallest margin over its orientations (feasible at all of them).
-    robot : CableRobot, optional
-        Draws the exit points, frame and (3-D view) the platform.
-    kind : ``"auto"``, ``"map"``, ``"slices"`` or ``"3d"``
-        ``"auto"``: a map for a planar robot, slices for a spatial one.
-    axis, slices : the slices (see :func:`plot_slices`)
-    title : str, optional
-        Default: the robot's name and the sets and limits from ``ws.metadata``.
-    save : path ending in .png, .pdf or .svg, optional (written at ``dpi``)
 
-    Returns
-    -------
-    Figure
+def _closed_form_conditions(ws: Any, robot: Any) -> list[Any] | None:
+    """The TFW conditions of a planar twist sweep with box RTS and ACVS at no
+    orientation, rebuilt from its metadata and the robot; None when not that."""
+    meta = getattr(ws, "metadata", None) or {}
+    conds: Any = meta.get("conditions") or ()
+    if robot is None or not hasattr(robot, "jacobian") or len(conds) != 1 \
+            or meta.get("orientation") is not None:
+        return None
+    c = conds[0]
+    if not isinstance(c, dict):
+        return None
+    rts, acvs = c.get("rts") or {}, c.get("acvs") or {}
+    if c.get("kind") != "twist" or not isinstance(rts, dict) or not isinstance(acvs, dict) \
+            or not all(k in d for d in (rts, acvs) for k in ("lo", "hi")):
+        return None
+    from polycdpr import twist
+    from polycdpr.sets import Box
 
-    Algorithm
-    ---------
-    The margin reshaped to the grid (C order, as ``numpy.meshgrid(...,
-    indexing="ij")``), then :func:`plot_margin_map`, :func:`plot_slices` or
-    :func:`plot_isosurface`.
+    try:
+        return twist.tfw_conditions(robot, Box(rts["lo"], rts["hi"]),
+                                    Box(acvs["lo"], acvs["hi"]))
+    except InvalidInputError:
+        return None
 
-    Examples
-    --------
-    >>> from polycdpr import Box, load_robot, workspace
-    >>> robot = load_robot("paper-planar")
-    >>> poses = workspace.grid([[0.2, 3.3], [0.2, 2.3]], count=[20, 15])
-    >>> ws = workspace.twist_feasible_workspace(robot, poses, Box([-1, -1], [1, 1]))
-    >>> fig = plot_workspace(ws, robot)
-    >>> len(fig.axes)  # a map and its colour bar
-    2
-    """
-    if kind not in ("auto", "map", "slices", "3d"):
-        raise InvalidInputError(f"kind must be 'auto', 'map', 'slices' or '3d', got {kind!r}")
+
+def _prepared(ws: Any, robot: Any, title: str | None) -> tuple[Any, tuple[int, ...], int, Float,
+                                                            str, str]:
+    """(grid, shape, dp, margin on the position grid, title, units) of a result."""
     grid = getattr(ws, "grid", None)
     if grid is None or not hasattr(grid, "axes"):
         raise InvalidInputError("ws must come from a sweep over a grid (ws.grid is None)")
@@ -664,12 +709,6 @@ def plot_workspace(
     M = margin.reshape(shape)
     if len(shape) > dp:  # an orientation axis: feasible for every orientation
         M = M.min(axis=tuple(range(dp, len(shape))))
-    if kind == "auto":
-        kind = "map" if dp == 2 else "slices"
-    if dp == 2 and kind != "map":
-        raise InvalidInputError(f"kind={kind!r} needs a spatial (3-D) grid; this one is planar")
-    if dp == 3 and kind == "map":
-        raise InvalidInputError("kind='map' needs a planar grid; use 'slices' or '3d'")
     if dp not in (2, 3):
         raise InvalidInputError(f"ws.grid must be 2-D or 3-D in position, got {dp}-D")
     if title is None:
@@ -680,10 +719,136 @@ def plot_workspace(
         sets = describe_result(ws)
         title = (f"{name}: {what} workspace" if name else f"{what} workspace") + (
             f"\n{sets}" if sets else "")
-    units = str(getattr(ws, "units", "") or "")
+    return grid, shape, dp, M, title, str(getattr(ws, "units", "") or "")
+
+
+def workspace_html(
+    ws: Any,
+    path: str | Path,
+    robot: Robot | None = None,
+    *,
+    title: str | None = None,
+    level: float = 0.0,
+    include_plotlyjs: bool | str = True,
+) -> Any:
+    """An interactive 3-D view of a spatial workspace result, written to ``path`` (.html).
+
+    The feasible region (closed on the grid's box) as a surface, the frame, exit
+    points, cables and platform, turned and zoomed in a web browser.  Needs plotly
+    (``pip install polycdpr[interactive]``); without it, ImportError naming that.
+
+    Parameters
+    ----------
+    ws : WorkspaceResult over a 3-D position grid (an orientation axis is shown by
+        its worst orientation)
+    path : file name ending in ``.html``
+    robot : CableRobot, optional (draws the frame, exit points and platform)
+    title : str, optional; default the robot and the sets and limits of
+        ``ws.metadata``
+    level : float, the margin level drawn (0: the feasible region)
+    include_plotlyjs : True (embed plotly.js: about 5 MB, opens offline) or ``"cdn"``
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+
+    Algorithm
+    ---------
+    :func:`polycdpr.plot_html.figure_dict` (marching cubes of the margin,
+    :func:`isosurface`), written by plotly's ``write_html``.
+    """
+    from polycdpr import plot_html
+
+    grid, _, dp, M, title, units = _prepared(ws, robot, title)
+    if dp != 3:
+        raise InvalidInputError("the interactive HTML view draws spatial (3-D) workspaces; "
+                                "this grid is planar (save a .png, .pdf or .svg map)")
+    spec = plot_html.figure_dict(grid.axes, M, level=level, robot=robot, title=title,
+                                 units=units)
+    return plot_html.write_html(spec, path, include_plotlyjs=include_plotlyjs)
+
+
+def plot_workspace(
+    ws: Any,
+    robot: Robot | str | Path | None = None,
+    kind: str = "auto",
+    *,
+    axis: int = 2,
+    slices: int | Sequence[int] = 6,
+    title: str | None = None,
+    save: str | Path | None = None,
+    dpi: int = DEFAULT_DPI,
+) -> Any:
+    """The picture of a workspace result: a planar map, a slice grid or a 3-D view.
+
+    Parameters
+    ----------
+    ws : WorkspaceResult
+        Read: ``margin`` (N,), ``grid`` (``shape``, ``axes``), ``units``, and
+        ``metadata`` when present.  A grid with an orientation axis is shown by
+        the smallest margin over its orientations (feasible at all of them).
+    robot : CableRobot or path, optional
+        Draws the exit points, frame and (3-D view) the platform.  A file name in
+        its place is ``save`` (``ws.plot("x.html")``), with no robot drawn.
+    kind : ``"auto"``, ``"map"``, ``"slices"`` or ``"3d"``
+        ``"auto"``: a map for a planar robot, slices for a spatial one.
+    axis, slices : the slices (see :func:`plot_slices`)
+    title : str, optional
+        Default: the robot's name and the sets and limits from ``ws.metadata``.
+    save : path ending in .png, .pdf or .svg (written at ``dpi``), or .html, optional
+        A ``.html`` file is the interactive 3-D view of :func:`workspace_html`
+        (spatial grids; needs plotly, ``pip install polycdpr[interactive]``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure, or plotly.graph_objects.Figure for a ``.html`` file
+
+    Algorithm
+    ---------
+    The margin reshaped to the grid (C order, as ``numpy.meshgrid(...,
+    indexing="ij")``), then :func:`plot_margin_map`, :func:`plot_slices` or
+    :func:`plot_isosurface`.  A planar twist workspace with box RTS and ACVS
+    (from ``ws.metadata``) and a robot given has its boundary drawn from the
+    closed-form conditions (:func:`polycdpr.twist.tfw_conditions`, seed paper
+    Sec. 3.2) when they agree with the sweep's verdicts.
+
+    Examples
+    --------
+    >>> from polycdpr import Box, load_robot, workspace
+    >>> robot = load_robot("paper-planar")
+    >>> poses = workspace.grid([[0.2, 3.3], [0.2, 2.3]], count=[20, 15])
+    >>> ws = workspace.twist_feasible_workspace(robot, poses, Box([-1, -1], [1, 1]))
+    >>> fig = plot_workspace(ws, robot)
+    >>> len(fig.axes)  # a map and its colour bar
+    2
+    """
+    if isinstance(robot, (str, Path)):  # ws.plot("x.html"): the file, no robot
+        robot, save = None, robot if save is None else save
+    if kind not in ("auto", "map", "slices", "3d"):
+        raise InvalidInputError(f"kind must be 'auto', 'map', 'slices' or '3d', got {kind!r}")
+    if save is not None and Path(save).suffix.lower() == ".html":
+        if kind not in ("auto", "3d"):
+            raise InvalidInputError(f"a .html file is the interactive 3-D view, not kind={kind!r}")
+        return workspace_html(ws, save, robot, title=title)
+    grid, shape, dp, M, title, units = _prepared(ws, robot, title)
+    if kind == "auto":
+        kind = "map" if dp == 2 else "slices"
+    if dp == 2 and kind != "map":
+        raise InvalidInputError(f"kind={kind!r} needs a spatial (3-D) grid; this one is planar")
+    if dp == 3 and kind == "map":
+        raise InvalidInputError("kind='map' needs a planar grid; use 'slices' or '3d'")
     if kind == "map":
-        fig = plot_margin_map(grid.axes[0], grid.axes[1], M, robot=robot, units=units,
-                              title=title)
+        conds = _closed_form_conditions(ws, robot) if len(shape) == dp else None
+        try:
+            fig = plot_margin_map(grid.axes[0], grid.axes[1], M, robot=robot, units=units,
+                                  title=title, conditions=conds)
+        except InvalidInputError:
+            if conds is None:
+                raise
+            # the sweep measured its margin otherwise (a tolerance, another
+            # backend's margin): its own zero contour, not a contradicting curve
+            fig = plot_margin_map(grid.axes[0], grid.axes[1], M, robot=robot, units=units,
+                                  title=title)
     elif kind == "slices":
         if isinstance(slices, (int, np.integer)) and not isinstance(slices, bool) \
                 and 0 < slices:
