@@ -889,8 +889,9 @@ def _paper_progress(total: int, quiet: bool) -> tuple[Callable[[int, int, str], 
         return None, None
     from tqdm import tqdm
 
+    # steps are seconds apart: show each one (mininterval 0), once the delay has passed
     bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False, delay=PROGRESS_DELAY,
-               desc="paper")
+               desc="paper", mininterval=0.0)
 
     def update(done: int, _total: int, step: str) -> None:
         bar.set_postfix_str(step, refresh=False)

@@ -1,7 +1,8 @@
 """Matplotlib figures of polytopes, robots and workspace maps.
 
 (Over 600 lines: the figures of sets, robots and planar maps that
-:mod:`polycdpr.paper` and the CLI compose; the pictures over pose grids from
+:mod:`polycdpr.paper` and the CLI compose, with the closed-form boundary of
+the twist feasible workspace they draw; the pictures over pose grids from
 the margin field are in :mod:`polycdpr.plot_spatial`.)
 
 Every function builds :class:`matplotlib.figure.Figure` objects directly and

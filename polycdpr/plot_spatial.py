@@ -1,7 +1,8 @@
 """Pictures of workspaces over pose grids: planar maps, slice grids and 3-D views.
 
-(About 650 lines: the three views share their validation, colour scale and
-panel code, and :func:`plot_workspace` dispatches between them.)
+(About 850 lines: the three views, the interactive view's entry and the titles
+from result metadata share their validation, colour scale and panel code, and
+:func:`plot_workspace` dispatches between them.)
 
 Every function takes plain arrays (grid axes and a margin field) and, where a
 robot is drawn, anything with ``exit_points`` (and optionally

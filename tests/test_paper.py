@@ -28,9 +28,55 @@ def _assert_figures(folder: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def reproduction(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list]:
+def reproduction(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list, list]:
     out = tmp_path_factory.mktemp("paper")
-    return out, paper.reproduce(out, grid=(60, 44), dpi=50)
+    calls: list[tuple[int, int, str]] = []
+    results = paper.reproduce(out, grid=(60, 44), dpi=50,
+                              progress=lambda *a: calls.append(a))
+    return out, results, calls
+
+
+def test_progress_is_reported_after_every_step(reproduction: tuple[Path, list, list]) -> None:
+    calls = reproduction[2]
+    assert [c[0] for c in calls] == list(range(1, paper.STEPS + 1))
+    assert {c[1] for c in calls} == {paper.STEPS}
+    assert calls[0][2] == "Fig. 3" and calls[-1][2] == "statements"
+    assert all(isinstance(c[2], str) and c[2] for c in calls)
+
+
+def test_paper_bar_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+
+    from polycdpr import cli
+
+    class Tty(io.StringIO):
+        def __init__(self, tty: bool) -> None:
+            super().__init__()
+            self.tty = tty
+
+        def isatty(self) -> bool:
+            return self.tty
+
+    pipe = Tty(False)
+    monkeypatch.setattr(sys, "stderr", pipe)
+    assert cli._paper_progress(paper.STEPS, quiet=False) == (None, None)
+    term = Tty(True)
+    monkeypatch.setattr(sys, "stderr", term)
+    assert cli._paper_progress(paper.STEPS, quiet=True) == (None, None)
+    monkeypatch.setattr(cli, "PROGRESS_DELAY", 0.0)
+    update, bar = cli._paper_progress(paper.STEPS, quiet=False)
+    assert update is not None
+    update(3, paper.STEPS, "Fig. 5")
+    bar.close()
+    shown = term.getvalue()
+    assert f"3/{paper.STEPS}" in shown and "Fig. 5" in shown and pipe.getvalue() == ""
+
+
+def test_progress_must_be_callable(tmp_path: Path) -> None:
+    from polycdpr.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match="progress"):
+        paper.reproduce(tmp_path, grid=(4, 3), progress="yes")  # type: ignore[arg-type]
 
 
 def test_writes_four_non_blank_figures(reproduction: tuple[Path, list]) -> None:

@@ -75,6 +75,8 @@ def test_paper_command_with_future_work(tmp_path: Path, capsys: pytest.CaptureFi
 
     assert main(["paper", "--out", str(tmp_path), "--grid", "20x15", "--dpi", "40",
                  "--future-work"]) == 0
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
     assert "Future work" in out and "of 16 statements hold" in out
+    assert captured.err == ""  # not a terminal: no progress bar
     assert (tmp_path / "future-disc-rts.png").stat().st_size > 1000
