@@ -251,9 +251,10 @@ def test_default_title_names_the_sets_from_the_metadata(cogiro: tuple[Any, Any])
     fig = plot_spatial.plot_workspace(fake, slices=1)
     title = fig.get_suptitle()
     assert title.startswith("cogiro: twist feasible workspace\n"), title
+    flat = " ".join(title.split())  # wrapped to the figure's width
     assert (r"RTS box [-0.5, 0.5]$^{3}$ $\times$ [-0.2, 0.2]$^{3}$, ACVS box [-1.2, 1.2]^8"
-            in title)
-    assert "orientation roll, pitch, yaw 0, 0, 0.1 rad" in title
+            in flat)
+    assert "orientation roll, pitch, yaw 0, 0, 0.1 rad" in flat
 
 
 def test_workspace_result_plot_picks_the_view(tmp_path: Path) -> None:
