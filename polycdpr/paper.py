@@ -433,12 +433,6 @@ def _fig5(robot: Robot, rts: Any, dpi: int, out: Path, tally: _Tally) -> list[St
         ax.set_title(f"({'bd'[k]}) ATS (ACVS ±{FIG5_LIMIT} m/s) and RTS: "
                      + ("twist feasible" if verdicts[-1] else "not twist feasible"),
                      fontsize="medium")
-        # ATS and RTS first, then the cables' lines in cable order
-        handles, texts = ax.get_legend_handles_labels()
-        order = sorted(range(len(texts)), key=lambda i: (texts[i] not in ("ATS", "RTS"),
-                                                         texts[i]))
-        ax.legend([handles[i] for i in order], [texts[i] for i in order], loc="upper center",
-                  bbox_to_anchor=(0.5, -0.16), fontsize="x-small", ncol=4)
     fig.suptitle(f"Fig. 5: ATS of paper-planar for cable velocity limits (ACVS) ±{FIG5_LIMIT} "
                  f"m/s and the RTS {_RTS_TEXT}")
     save_figure(fig, out / "fig5.png", dpi=dpi, compact=True)

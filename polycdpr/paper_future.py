@@ -350,7 +350,7 @@ def figure(out: str | Path, grid: tuple[int, int] = (71, 51), dpi: int = DEFAULT
                     xytext=(0, 6), fontsize="x-small", ha="center")
     ax.set_title(f"k-gon RTS bracketing the disc at Fig. 5c,\nACVS ±{FIG5_LIMIT} m/s "
                  "(labels: number of conditions)", fontsize="medium")
-    ax.legend(fontsize="x-small")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize="x-small", ncol=2)
     fig.suptitle("Future work of the seed paper: a disc of required twists (paper-planar)")
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)

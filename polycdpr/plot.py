@@ -487,7 +487,11 @@ def plot_rts_in_ats(
     axes.set_xlabel(labels[0])
     axes.set_ylabel(labels[1])
     axes.grid(True, alpha=0.3)
-    axes.legend(loc="best", fontsize="small")
+    # below the axes, off the sets and lines; ATS and RTS first, then the lines
+    handles, texts = axes.get_legend_handles_labels()
+    order = sorted(range(len(texts)), key=lambda i: (texts[i] not in ("ATS", "RTS"), texts[i]))
+    axes.legend([handles[i] for i in order], [texts[i] for i in order], loc="upper center",
+                bbox_to_anchor=(0.5, -0.16), fontsize="x-small", ncol=4)
     if feasible is not None:
         axes.set_title("twist feasible" if feasible else "not twist feasible")
     return axes
