@@ -473,7 +473,9 @@ def _add_workspace(sub: Any) -> None:
     p.add_argument("--out", metavar="FILE", help="write per-pose results (.npz or .csv)")
     p.add_argument("--plot", metavar="FILE",
                    help="write a picture of the workspace (.png, .pdf or .svg): a map for a "
-                   "planar robot, a grid of z slices for a spatial one")
+                   "planar robot, a grid of z slices for a spatial one; .html: an "
+                   "interactive 3-D view of a spatial one (needs plotly: pip install "
+                   "polycdpr[interactive])")
     p.add_argument(
         "--capacity", action="store_true",
         help="also map the capacity: the twist capacity (the largest feasible scale of the "
@@ -814,8 +816,20 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
             raise CommandError(f"{opt}: {target!r} is a folder, not a file name")
     from polycdpr.plot_spatial import SAVE_SUFFIXES
 
-    if args.plot and Path(args.plot).suffix.lower() not in SAVE_SUFFIXES:
-        raise CommandError(f"--plot: {args.plot!r} must end in {', '.join(SAVE_SUFFIXES)}")
+    html = bool(args.plot) and Path(args.plot).suffix.lower() == ".html"
+    if args.plot and not html and Path(args.plot).suffix.lower() not in SAVE_SUFFIXES:
+        raise CommandError(f"--plot: {args.plot!r} must end in {', '.join(SAVE_SUFFIXES)} "
+                           "(or .html, an interactive 3-D view of a spatial workspace)")
+    if html and r.dp != 3:
+        raise CommandError("--plot: a .html file is the interactive 3-D view of a spatial "
+                           f"workspace; this robot is planar (use {', '.join(SAVE_SUFFIXES)})")
+    if html:
+        from polycdpr.plot_html import require_plotly
+
+        try:  # before the sweep, not after it
+            require_plotly()
+        except ImportError as exc:
+            raise CommandError(f"--plot: {exc}") from None
     if args.plot_3d and not args.plot:
         raise CommandError("--plot-3d chooses the kind of --plot: give --plot FILE too")
     if args.plot_3d and r.dp != 3:
@@ -823,9 +837,10 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     if args.capacity and do_wrench and w_method != "wrench-space":
         raise CommandError(f"--capacity: the wrench capacity margin is the margin of the "
                            f"wrench-space backend: drop --wrench-method {w_method}")
-    if args.capacity and args.plot_3d:
-        raise CommandError("--capacity maps the capacity on slices; --plot-3d draws only "
-                           "the boundary of the feasible region: drop one of them")
+    if args.capacity and (args.plot_3d or html):
+        raise CommandError("--capacity maps the capacity on slices; --plot-3d and a .html "
+                           "--plot draw only the boundary of the feasible region: drop one "
+                           "of them")
     bounds = r.workspace_bounds if r.workspace_bounds is not None else grid_bounds(r, args.grid)
     axes = parse_grid(args.grid, r.dp, bounds, "--grid")
     orientation = orientation_argument(r, args.orientation)
@@ -921,28 +936,32 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         _write_results(out_path, ws, args)
         out.write(f"wrote {out_path}\n")
     if args.plot:
-        import textwrap
-
         from polycdpr import plot, plot_spatial
 
         sets = ([f"RTS {describe_set(rts)}, ACVS {describe_set(acvs)} m/s"] if do_twist else []
                 ) + ([f"RWS {_describe_rws(rws, r)}, tensions {describe_set(tensions)} N"
                       + ("" if external_text(r, args) == "none"
                          else f", external {external_text(r, args)}")] if do_wrench else [])
-        sets += [f"orientation {_orientation_text(orientation)}"] if orientation is not None \
-            else []
+        if orientation is not None or r.n > r.dp:
+            sets.append("orientation " + ("identity" if orientation is None and r.dp == 3
+                                          else "0 rad" if orientation is None
+                                          else _orientation_text(orientation)))
         what = ("twist and wrench" if do_twist and do_wrench else "wrench" if do_wrench
                 else "twist") + " feasible workspace" + (
                     " within the cable length limits" if lengths else "")
         if args.capacity:
             what = "twist capacity" if do_twist else "wrench capacity margin"
-        title = "\n".join([f"{r.name}: {what}", *textwrap.wrap("; ".join(sets), 100)])
+        # wrapped to the figure's width by the plot functions
+        title = "\n".join([f"{r.name}: {what}", "; ".join(sets)])
         if args.capacity:
-            fig = capacity_figure(ws, r, do_twist, title, _margin_units(r, short=True))
+            fig = capacity_figure(ws, r, do_twist, plot_spatial.math_text(title),
+                                  _margin_units(r, short=True))
         elif r.dp == 3:
             try:
                 fig = plot_spatial.plot_workspace(
-                    ws, r, "3d" if args.plot_3d else "slices", title=title)
+                    ws, r, "3d" if args.plot_3d or html else "slices",
+                    title=title if html else plot_spatial.math_text(title),
+                    save=args.plot if html else None)
             except ImportError as exc:
                 raise CommandError(f"--plot-3d: {exc}") from None
         else:
@@ -959,9 +978,18 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
                 masks = {_panel_label(acvs, "cable speed limits", "m/s"): ws.reshape().T}
                 fields = dict.fromkeys(masks, ws.margin)
             margins = {k: ws.reshape(v).T for k, v in fields.items()}
-            fig = plot.plot_workspace_masks(axes[0], axes[1], masks, margins=margins,
-                                            exit_points=r.exit_points, title=title)
-        plot_spatial.save_figure(fig, args.plot)
+            closed = plot.closed_form_conditions(r, rts, acvs) \
+                if do_twist and not do_wrench and not lengths else None
+            style = {"margins": margins, "exit_points": r.exit_points,
+                     "title": plot_spatial.math_text(title)}
+            try:  # the boundary from the closed-form conditions where they hold
+                fig = plot.plot_workspace_masks(
+                    axes[0], axes[1], masks, orientation=orientation, **style,
+                    conditions=None if closed is None else dict.fromkeys(masks, closed))
+            except PolycdprError:
+                fig = plot.plot_workspace_masks(axes[0], axes[1], masks, **style)
+        if not html:
+            plot_spatial.save_figure(fig, args.plot)
         out.write(f"wrote {args.plot}\n")
     if not agreed:
         out.write("cross-check: the backends DISAGREE (see above)\n")
@@ -985,7 +1013,29 @@ def _add_paper(sub: Any) -> None:
     p.add_argument("--future-work", action="store_true",
                    help="also the paper's future work: a disc (ball) RTS of radius 1 m/s, its "
                    "MRCV, TFW and polygon approximations (future-disc-rts.png)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (it appears on a "
+                   "terminal once the reproduction has run for a second)")
     p.set_defaults(func=_cmd_paper)
+
+
+def _paper_progress(total: int, quiet: bool) -> tuple[Callable[[int, int, str], None] | None,
+                                                      Any]:
+    """A callback ``(done, total, step)`` over the paper's steps and its tqdm bar on stderr,
+    shown once the run has lasted :data:`PROGRESS_DELAY` seconds; none when quiet or not
+    on a terminal."""
+    if quiet or not sys.stderr.isatty():
+        return None, None
+    from tqdm import tqdm
+
+    # steps are seconds apart: show each one (mininterval 0), once the delay has passed
+    bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False, delay=PROGRESS_DELAY,
+               desc="paper", mininterval=0.0)
+
+    def update(done: int, _total: int, step: str) -> None:
+        bar.set_postfix_str(step, refresh=False)
+        bar.update(done - bar.n)
+
+    return update, bar
 
 
 def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
@@ -999,13 +1049,21 @@ def _cmd_paper(args: argparse.Namespace, out: TextIO) -> int:
     target = Path(args.out)
     if target.exists() and not target.is_dir():
         raise CommandError(f"--out: {args.out!r} exists and is not a folder")
-    from polycdpr import paper
+    from polycdpr import paper, paper_future
 
-    results = paper.reproduce(target, grid=(int(counts[0]), int(counts[1])), dpi=args.dpi)
-    if args.future_work:
-        from polycdpr import paper_future
-
-        results = [*results, *paper_future.reproduce(target, dpi=args.dpi)]
+    total = paper.STEPS + (paper_future.STEPS if args.future_work else 0)
+    update, bar = _paper_progress(total, args.quiet)
+    try:
+        results = paper.reproduce(target, grid=(int(counts[0]), int(counts[1])), dpi=args.dpi,
+                                  progress=update)
+        if args.future_work:
+            after = None if update is None else (
+                lambda done, _t, step: update(paper.STEPS + done, total, step))
+            results = [*results, *paper_future.reproduce(target, dpi=args.dpi,
+                                                         progress=after)]
+    finally:
+        if bar is not None:
+            bar.close()
     out.write(paper.format_table(results) + "\n")
     out.write(f"figures written to {target}\n")
     return 0 if all(r.holds for r in results) else 1
