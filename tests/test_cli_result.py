@@ -164,6 +164,9 @@ def test_workspace_capacity_cli_refusals(tmp_path: Path,
     status, _, err = _run(["workspace", "cogiro", "--rts", "1,0.2", "--grid=-1:1:3,-1:1:3,1:2:2",
                            "--capacity", "--plot", str(tmp_path / "a.png"), "--plot-3d"], capsys)
     assert status == 2 and "--plot-3d" in err
+    status, _, err = _run(["workspace", "cogiro", "--rts", "1,0.2", "--grid=-1:1:3,-1:1:3,1:2:2",
+                           "--capacity", "--plot", str(tmp_path / "a.html")], capsys)
+    assert status == 2 and ".html" in err and not (tmp_path / "a.html").exists()
 
 
 def test_capacity_text_and_drawing_of_unbounded_and_empty_scales() -> None:
