@@ -64,13 +64,14 @@ def planar(width: float, plot: str | None) -> bool:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        fig, ax = plt.subplots(figsize=(5.6, 4.2))
+        fig, ax = plt.subplots(figsize=(5.6, 4.6), layout="constrained")
         cw.plot(ax)
         ax.plot(*robot.exit_points.T, "k^", ms=7, clip_on=False)
-        ax.set_title("Certified TFW, paper case: cable speeds <= 1.3 m/s, RTS [-1, 1]² m/s",
-                     fontsize="small")
-        fig.tight_layout()
-        fig.savefig(plot, dpi=90)
+        ax.set_title(r"Certified TFW, paper case: $|\dot{l}_i| \leq 1.3$ m/s, "
+                     r"RTS $[-1, 1]^2$ m/s", fontsize="small")
+        from polycdpr.plot_spatial import save_figure
+
+        save_figure(fig, plot, compact=True)
         print(f"  figure written to {plot}")
     return u < 0.01 and f <= grid.fraction <= f + u
 

@@ -185,8 +185,10 @@ class CertifiedWorkspace:
         ax.set_aspect("equal")
         ax.set_xlabel(f"{'xyz'[i]} (m)")
         ax.set_ylabel(f"{'xyz'[j]} (m)")
+        # below the axes: inside them the legend would cover boxes
         ax.legend(handles=[Patch(color=_COLOURS[s], label=f"{s} ({100 * self.fraction(s):.1f} %)")
-                           for s in STATUSES], loc="upper right", fontsize="small")
+                           for s in STATUSES], loc="upper center", bbox_to_anchor=(0.5, -0.14),
+                  ncol=len(STATUSES), fontsize="small", frameon=False)
         return ax
 
     def save(self, path: str | Path) -> None:
