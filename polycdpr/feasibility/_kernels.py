@@ -53,6 +53,7 @@ compiles or loads every kernel of this module on tiny inputs.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numba
@@ -67,6 +68,7 @@ __all__ = [
     "BLOCK",
     "PATTERN_CODES",
     "as_kernel_orientation",
+    "coordinate_ellipsoids",
     "twist_margins",
     "warm_up",
 ]
@@ -153,35 +155,67 @@ def _column(code: int, a: Array, b: Array, P: Array, rot: Array, k: int, kr: int
 
 
 @numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
-def _box_body3(L: int, ax: float, ay: float, az: float, px: Array, py: Array, pz: Array,
-               rbx: Array, rby: Array, rbz: Array, h6: Array, c6: Array, lo_i: float,
-               hi_i: float, mg: Array, big: Array, sqmin: Array, chk: Array,
-               mr: Array, sl: Array) -> None:
-    """One spatial cable over the poses of a block: straight-line code over
-    contiguous arrays, so that the loop vectorises (3T: ``R b = b``, moments unused).
-    ``sl`` receives the cable's slack (for the violations mask)."""
-    h0, h1, h2, h3, h4, h5 = h6[0], h6[1], h6[2], h6[3], h6[4], h6[5]
-    c0, c1, c2, c3, c4, c5 = c6[0], c6[1], c6[2], c6[3], c6[4], c6[5]
+def _radius(kind: int, centred: bool, j0: float, j1: float, j2: float, j3: float, j4: float,
+            j5: float, h6: Array, c6: Array, E: Array) -> tuple[float, float]:
+    """``(J_i c, r_i)``: the centre and half-range of ``J_i t`` over the RTS, for the
+    row ``J_i = (j0, ..., j5)`` (zero-padded): ``|J_i| h`` for a box (kind 0),
+    ``Σ_b ||E_b ∘ J_i||`` for axis-aligned ellipsoids in disjoint coordinates
+    (kind 1: a ball, a product of balls; ``E`` (2, 6) their semi-axes, zero-padded)."""
+    if kind == 0:
+        rad = (abs(j0) * h6[0] + abs(j1) * h6[1] + abs(j2) * h6[2]
+               + abs(j3) * h6[3] + abs(j4) * h6[4] + abs(j5) * h6[5])
+    else:
+        e0 = j0 * E[0, 0]
+        e1 = j1 * E[0, 1]
+        e2 = j2 * E[0, 2]
+        e3 = j3 * E[0, 3]
+        e4 = j4 * E[0, 4]
+        e5 = j5 * E[0, 5]
+        f0 = j0 * E[1, 0]
+        f1 = j1 * E[1, 1]
+        f2 = j2 * E[1, 2]
+        f3 = j3 * E[1, 3]
+        f4 = j4 * E[1, 4]
+        f5 = j5 * E[1, 5]
+        rad = (math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3 + e4 * e4 + e5 * e5)
+               + math.sqrt(f0 * f0 + f1 * f1 + f2 * f2 + f3 * f3 + f4 * f4 + f5 * f5))
+    if centred:
+        return 0.0, rad
+    mid = (j0 * c6[0] + j1 * c6[1] + j2 * c6[2] + j3 * c6[3] + j4 * c6[4] + j5 * c6[5])
+    return mid, rad
+
+
+@numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
+def _box_body(spatial: bool, kind: int, centred: bool, L: int, ax: float, ay: float,
+              az: float, px: Array, py: Array, pz: Array, rbx: Array, rby: Array, rbz: Array,
+              h6: Array, c6: Array, E: Array, lo_i: float, hi_i: float, mg: Array,
+              big: Array, sqmin: Array, chk: Array, mr: Array, sl: Array) -> None:
+    """One cable over the poses of a block: straight-line code over contiguous
+    arrays, so that the loop vectorises.  ``mr`` receives the cable's MRCV, ``sl``
+    its slack (for the violations mask)."""
     for q in range(L):
         r0 = rbx[q]
         r1 = rby[q]
-        r2 = rbz[q]
         l0 = (ax - px[q]) - r0
         l1 = (ay - py[q]) - r1
-        l2 = (az - pz[q]) - r2
-        sq = l0 * l0 + l1 * l1 + l2 * l2
-        inv = 1.0 / math.sqrt(sq)
-        d0 = l0 * inv
-        d1 = l1 * inv
-        d2 = l2 * inv
-        m0 = r1 * d2 - r2 * d1
-        m1 = r2 * d0 - r0 * d2
-        m2 = r0 * d1 - r1 * d0
-        # J_i = -w_i (eq. (6)): the range J_i c ± |J_i| h
-        rad = (abs(d0) * h0 + abs(d1) * h1 + abs(d2) * h2
-               + abs(m0) * h3 + abs(m1) * h4 + abs(m2) * h5)
-        mid = ((-d0) * c0 + (-d1) * c1 + (-d2) * c2
-               + (-m0) * c3 + (-m1) * c4 + (-m2) * c5)
+        if spatial:
+            r2 = rbz[q]
+            l2 = (az - pz[q]) - r2
+            sq = l0 * l0 + l1 * l1 + l2 * l2
+            inv = 1.0 / math.sqrt(sq)
+            d0 = l0 * inv
+            d1 = l1 * inv
+            d2 = l2 * inv
+            # J_i = -w_i (eq. (6)), w_i = [d; (R b_i) × d]
+            mid, rad = _radius(kind, centred, -d0, -d1, -d2, -(r1 * d2 - r2 * d1),
+                               -(r2 * d0 - r0 * d2), -(r0 * d1 - r1 * d0), h6, c6, E)
+        else:
+            sq = l0 * l0 + l1 * l1
+            inv = 1.0 / math.sqrt(sq)
+            d0 = l0 * inv
+            d1 = l1 * inv
+            mid, rad = _radius(kind, centred, -d0, -d1, -(r0 * d1 - r1 * d0), 0.0, 0.0, 0.0,
+                               h6, c6, E)
         lov = mid - rad
         hiv = mid + rad
         top = max(-lov, hiv)
@@ -194,48 +228,23 @@ def _box_body3(L: int, ax: float, ay: float, az: float, px: Array, py: Array, pz
         chk[q] += rad + abs(mid) + sq  # inf or NaN anywhere stays in it
 
 
-@numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
-def _box_body2(L: int, ax: float, ay: float, px: Array, py: Array, rbx: Array, rby: Array,
-               h6: Array, c6: Array, lo_i: float, hi_i: float, mg: Array, big: Array,
-               sqmin: Array, chk: Array, mr: Array, sl: Array) -> None:
-    """:func:`_box_body3` for a planar cable (2T: ``R b = b``, moment unused)."""
-    h0, h1, h2 = h6[0], h6[1], h6[2]
-    c0, c1, c2 = c6[0], c6[1], c6[2]
-    for q in range(L):
-        r0 = rbx[q]
-        r1 = rby[q]
-        l0 = (ax - px[q]) - r0
-        l1 = (ay - py[q]) - r1
-        sq = l0 * l0 + l1 * l1
-        inv = 1.0 / math.sqrt(sq)
-        d0 = l0 * inv
-        d1 = l1 * inv
-        mz = r0 * d1 - r1 * d0
-        rad = abs(d0) * h0 + abs(d1) * h1 + abs(mz) * h2
-        mid = (-d0) * c0 + (-d1) * c1 + (-mz) * c2
-        lov = mid - rad
-        hiv = mid + rad
-        top = max(-lov, hiv)
-        mr[q] = top
-        slack = min(hi_i - hiv, lov - lo_i)
-        sl[q] = slack
-        mg[q] = min(mg[q], slack)
-        big[q] = max(big[q], top)
-        sqmin[q] = min(sqmin[q], sq)
-        chk[q] += rad + abs(mid) + sq
-
-
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
-def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, c6: Array,
-                      h6: Array, lo: Array, hi: Array, rt: float, min_sq: float, acc: float,
-                      dmax: float, want_mrcv: bool, want_viol: bool, margin: Array,
-                      verdict: BoolArray, mrcv: Array, viol: BoolArray, flag: BoolArray) -> None:
-    """The hot path (box RTS, box ACVS), poses innermost within a block."""
+def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind: int,
+                      c6: Array, h6: Array, E: Array, lo: Array, hi: Array, rt: float,
+                      min_sq: float, acc: float, dmax: float, want_mrcv: bool,
+                      want_viol: bool, margin: Array, verdict: BoolArray, mrcv: Array,
+                      viol: BoolArray, flag: BoolArray) -> None:
+    """The hot path (box or coordinate-ellipsoid RTS, box ACVS), poses innermost
+    within a block; every per-pose pass is a loop over contiguous arrays."""
     N = P.shape[0]
     m = a.shape[0]
     spatial = code >= 2
     turning = code == 1 or code == 3
     per_pose = turning and rot.shape[0] > 1
+    centred = True
+    for j in range(6):
+        if c6[j] != 0.0:
+            centred = False
     nblocks = (N + BLOCK - 1) // BLOCK
     for blk in numba.prange(nblocks):
         start = blk * BLOCK
@@ -246,7 +255,8 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, c6: A
         for q in range(L):
             px[q] = P[start + q, 0]
             py[q] = P[start + q, 1]
-            if spatial:
+        if spatial:
+            for q in range(L):
                 pz[q] = P[start + q, 2]
         # orientation entries of the block as contiguous rows (cos, sin for 1R2T)
         nr = 9 if code == 3 else 2
@@ -294,38 +304,46 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, c6: A
             else:
                 rbx[:] = b0 * Rs[0, 0] - b1 * Rs[1, 0]
                 rby[:] = b0 * Rs[1, 0] + b1 * Rs[0, 0]
-            if spatial:
-                _box_body3(L, a[i, 0], a[i, 1], a[i, 2], px, py, pz, rbx, rby, rbz, h6, c6,
-                           lo[i], hi[i], mg, big, sqmin, chk, mr_blk[i], sl_blk[i])
-            else:
-                _box_body2(L, a[i, 0], a[i, 1], px, py, rbx, rby, h6, c6, lo[i], hi[i], mg,
-                           big, sqmin, chk, mr_blk[i], sl_blk[i])
+            az = a[i, 2] if spatial else 0.0
+            _box_body(spatial, kind, centred, L, a[i, 0], a[i, 1], az, px, py, pz, rbx, rby,
+                      rbz, h6, c6, E, lo[i], hi[i], mg, big, sqmin, chk, mr_blk[i], sl_blk[i])
+        nthr = np.empty(L)  # -rt * scale: a slack below it is a violation
+        near = np.empty(L)  # accuracy * scale: the rounding a verdict must clear
         for q in range(L):
             k = start + q
             scale = max(big[q], _TINY)
             thr = rt * scale
+            nthr[q] = -thr
+            near[q] = acc * scale
             margin[k] = mg[q]
             verdict[k] = mg[q] >= -thr
             # a zero-length cable, an overflow, or a margin the rounding could put
             # on the other side of the threshold: the numpy path decides (or raises)
-            flag[k] = (not (sqmin[q] > min_sq) or not math.isfinite(chk[q])
-                       or not math.isfinite(scale) or abs(mg[q] + thr) <= acc * scale)
-            if want_mrcv:
-                for i in range(m):
-                    mrcv[k, i] = mr_blk[i, q]
-            if want_viol:
-                # cable i is broken when its slack is below -thr (the numpy mask); a
-                # slack within the rounding of -thr is left to the numpy path
-                for i in range(m):
-                    viol[k, i] = sl_blk[i, q] < -thr
-                    if abs(sl_blk[i, q] + thr) <= acc * scale:
-                        flag[k] = True
+            flag[k] = ((not (sqmin[q] > min_sq)) | (not math.isfinite(chk[q]))
+                       | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale))
+        if want_mrcv:
+            for i in range(m):
+                mri = mr_blk[i]
+                for q in range(L):
+                    mrcv[start + q, i] = mri[q]
+        if want_viol:
+            # cable i is broken when its slack is below -thr (the numpy mask); a
+            # slack within the rounding of -thr is left to the numpy path
+            close = np.zeros(L, dtype=np.bool_)
+            for i in range(m):
+                sli = sl_blk[i]
+                for q in range(L):
+                    s = sli[q]
+                    viol[start + q, i] = s < nthr[q]
+                    close[q] |= abs(s - nthr[q]) <= near[q]
+            for q in range(L):
+                flag[start + q] |= close[q]
 
 
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
-                  c: Array, h: Array, G: Array, zono: bool,
-                  box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
+                  c: Array, h: Array, G: Array, zono: bool, ell: bool, Lall: Array,
+                  boff: Array, box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
                   rt: float, min_sq: float, acc: float, dmax: float,
                   want_mrcv: bool, margin: Array, verdict: BoolArray, mrcv: Array,
                   flag: BoolArray) -> None:
@@ -372,6 +390,16 @@ def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                         for j in range(n):
                             s += -w[j] * G[j, g]
                         rad += abs(s)
+                elif ell:
+                    # Σ_b ||J_i L_b|| (EllipsoidForm.radius)
+                    for bb in range(boff.shape[0] - 1):
+                        s2 = 0.0
+                        for g in range(boff[bb], boff[bb + 1]):
+                            s = 0.0
+                            for j in range(n):
+                                s += -w[j] * Lall[j, g]
+                            s2 += s * s
+                        rad += math.sqrt(s2)
                 else:
                     for j in range(n):
                         rad += abs(w[j]) * h[j]
@@ -414,6 +442,15 @@ def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                             for j in range(n):
                                 s += cj[j] * G[j, g]
                             sup += abs(s)
+                    elif ell:
+                        for bb in range(boff.shape[0] - 1):
+                            s2 = 0.0
+                            for g in range(boff[bb], boff[bb + 1]):
+                                s = 0.0
+                                for j in range(n):
+                                    s += cj[j] * Lall[j, g]
+                                s2 += s * s
+                            sup += math.sqrt(s2)
                     else:
                         for j in range(n):
                             sup += abs(cj[j] * h[j])
@@ -499,6 +536,33 @@ def kernel_geometry(pattern: Any, exit_points: Any, attachment_points: Any, posi
                           P, P.shape[0], as_kernel_orientation(code, orientation, P.shape[0]))
 
 
+def coordinate_ellipsoids(Ls: Sequence[Array], n: int) -> Array | None:
+    """The semi-axes ``E`` (2, 6) of at most two axis-aligned ellipsoids in disjoint
+    coordinates (a ball, a product of a linear and an angular ball) given as the
+    ``L_b`` of an :class:`~polycdpr.feasibility.forms.EllipsoidForm`, else None.
+
+    Such an ``L_b`` has columns that are multiples of distinct unit vectors, so
+    that ``||x L_b|| = ||E_b ∘ x||`` with ``E_b[j]`` the entry of row j (zero off
+    the ellipsoid's coordinates): the hot kernel's form.
+    """
+    E = np.zeros((2, 6))
+    used = np.zeros(n, dtype=bool)
+    blocks = [np.asarray(L, dtype=np.float64).reshape(n, -1) for L in Ls]
+    blocks = [L for L in blocks if L.any()]
+    if len(blocks) > 2 or n > 6:
+        return None
+    for bi, L in enumerate(blocks):
+        for col in L.T:
+            nz = np.flatnonzero(col)
+            if nz.size == 0:
+                continue
+            if nz.size != 1 or used[nz[0]] or not np.isfinite(col[nz[0]]):
+                return None
+            used[nz[0]] = True
+            E[bi, nz[0]] = abs(col[nz[0]])
+    return E
+
+
 def twist_margins(
     exit_points: Array,
     attachment_points: Array,
@@ -509,6 +573,7 @@ def twist_margins(
     *,
     rts_half_widths: Array | None = None,
     rts_generators: Array | None = None,
+    rts_ellipsoids: Sequence[Array] | None = None,
     acvs_box: tuple[Array, Array] | None = None,
     acvs_rows: tuple[Array, Array] | None = None,
     rt: float,
@@ -516,6 +581,8 @@ def twist_margins(
     want_mrcv: bool = False,
     accuracy: float = ACCURACY,
     violations_out: BoolArray | None = None,
+    out: tuple[Array, BoolArray, BoolArray] | None = None,
+    mrcv_out: Array | None = None,
 ) -> tuple[Array, BoolArray, Array | None, BoolArray]:
     """Twist margins, verdicts and MRCVs of many poses by one fused kernel.
 
@@ -527,9 +594,13 @@ def twist_margins(
     orientation : None, angles or rotation matrices (see the module docstring)
     rts_center : (n,)
     rts_half_widths : (n,), optional
-        A box RTS ``c ± h`` (exactly one of this and ``rts_generators``).
+        A box RTS ``c ± h`` (exactly one of this, ``rts_generators`` and
+        ``rts_ellipsoids``).
     rts_generators : (n, k), optional
         A zonotope RTS ``c + G u``.
+    rts_ellipsoids : sequence of (n, k_b), optional
+        A sum of ellipsoids ``c + Σ_b {L_b u : ||u|| <= 1}`` (an ellipsoid, a ball,
+        a product of balls: :class:`~polycdpr.feasibility.forms.EllipsoidForm`).
     acvs_box : (lo (m,), hi (m,)), optional
         A box ACVS (exactly one of this and ``acvs_rows``).
     acvs_rows : (C (R, m), d (R,)), optional
@@ -543,10 +614,16 @@ def twist_margins(
     accuracy : float
         Relative accuracy to which margins are certified (see :data:`ACCURACY`).
     violations_out : (N, m) bool array, optional
-        For a box RTS against a box ACVS only: receives the per-cable violations
-        mask of the numpy path (cable i broken: its slack below ``-rt * scale``);
-        a pose where a cable's slack is within ``accuracy * scale`` of that is
-        flagged.  Its rows are unspecified on flagged poses.
+        For a box ACVS with a box RTS or a ball / product of balls in the
+        coordinates (see :func:`coordinate_ellipsoids`) only: receives the
+        per-cable violations mask of the numpy path (cable i broken: its slack
+        below ``-rt * scale``); a pose where a cable's slack is within
+        ``accuracy * scale`` of that is flagged.  Its rows are unspecified on
+        flagged poses.
+    out : (margin (N,), verdict (N,), fallback (N,)), optional
+        Contiguous float64, bool, bool arrays to write the results into.
+    mrcv_out : (N, m) float64 array, optional
+        With ``want_mrcv``: the array the MRCV is written into.
 
     Returns
     -------
@@ -556,11 +633,12 @@ def twist_margins(
     ---------
     The support-function closed forms of :mod:`polycdpr.twist` (seed paper,
     Section 3.1, eq. (7); Girard 2005 for zonotopes): per cable the range
-    ``J_i c ± Σ_j |J_i G_j|`` (``J_i c ± |J_i| h`` for a box); for a box ACVS the
-    margin is ``min_i min(l_max,i - (J_i c + r_i), (J_i c - r_i) - l_min,i)``, for
-    rows ``c_r l <= d_r`` it is ``min_r d_r - c_r J c - Σ_j |c_r J G_j|``.  Each
-    Jacobian row is eq. (1)-(2), (4)-(6) of the seed paper computed inline, one
-    pose at a time, poses in parallel (numba ``prange``).
+    ``J_i c ± r_i`` with ``r_i = Σ_j |J_i G_j|`` (``|J_i| h`` for a box,
+    ``Σ_b ||J_i L_b||`` for a sum of ellipsoids); for a box ACVS the margin is
+    ``min_i min(l_max,i - (J_i c + r_i), (J_i c - r_i) - l_min,i)``, for rows
+    ``c_r l <= d_r`` it is ``min_r d_r - h_RTS(c_r J)``.  Each Jacobian row is
+    eq. (1)-(2), (4)-(6) of the seed paper computed inline, poses in parallel
+    (numba ``prange``).
 
     Examples
     --------
@@ -577,13 +655,23 @@ def twist_margins(
     code, n, _, a, b, m, P, N, rot = kernel_geometry(
         pattern, exit_points, attachment_points, positions, orientation)
     c = _f64(rts_center, (n,))
-    if (rts_half_widths is None) == (rts_generators is None):
-        raise InvalidInputError("pass exactly one of rts_half_widths and rts_generators")
+    if sum(x is not None for x in (rts_half_widths, rts_generators, rts_ellipsoids)) != 1:
+        raise InvalidInputError(
+            "pass exactly one of rts_half_widths, rts_generators and rts_ellipsoids")
     if (acvs_box is None) == (acvs_rows is None):
         raise InvalidInputError("pass exactly one of acvs_box and acvs_rows")
     zono = rts_generators is not None
+    ell = rts_ellipsoids is not None
     h = _f64(rts_half_widths, (n,)) if rts_half_widths is not None else np.zeros(n)
     G = _f64(rts_generators).reshape(n, -1) if rts_generators is not None else np.zeros((n, 0))
+    E: Array | None = None
+    if rts_ellipsoids is not None:
+        Ls = [_f64(L).reshape(n, -1) for L in rts_ellipsoids]
+        E = coordinate_ellipsoids(Ls, n)
+        Lall = np.ascontiguousarray(np.hstack(Ls)) if Ls else np.zeros((n, 0))
+        boff = np.cumsum([0] + [L.shape[1] for L in Ls]).astype(np.int64)
+    else:
+        Lall, boff = np.zeros((n, 0)), np.zeros(1, dtype=np.int64)
     if acvs_box is not None:
         lo, hi = _f64(acvs_box[0], (m,)), _f64(acvs_box[1], (m,))
         C, d = np.zeros((0, m)), np.zeros(0)
@@ -594,29 +682,45 @@ def twist_margins(
         d = _f64(acvs_rows[1]).reshape(-1)
         lo = hi = np.zeros(m)
         dmax = float(np.abs(d).max(initial=0.0))
-    margin = np.empty(N)
-    verdict = np.empty(N, dtype=np.bool_)
-    flag = np.empty(N, dtype=np.bool_)
-    mrcv = np.empty((N, m)) if want_mrcv else np.empty((0, m))
+    if out is not None:
+        margin, verdict, flag = out
+        for arr, dt in zip(out, (np.float64, np.bool_, np.bool_), strict=True):
+            if arr.shape != (N,) or arr.dtype != dt or not arr.flags.c_contiguous:
+                raise InvalidInputError(f"out must be contiguous ({N},) float64, bool, bool")
+    else:
+        margin = np.empty(N)
+        verdict = np.empty(N, dtype=np.bool_)
+        flag = np.empty(N, dtype=np.bool_)
+    if want_mrcv and mrcv_out is not None:
+        if mrcv_out.shape != (N, m) or mrcv_out.dtype != np.float64 \
+                or not mrcv_out.flags.c_contiguous:
+            raise InvalidInputError(f"mrcv_out must be a contiguous ({N}, {m}) float64 array")
+        mrcv = mrcv_out
+    else:
+        mrcv = np.empty((N, m)) if want_mrcv else np.empty((0, m))
+    hot = acvs_box is not None and (rts_half_widths is not None or E is not None)
     want_viol = violations_out is not None
-    if want_viol and (zono or acvs_box is None):
-        raise InvalidInputError("violations_out needs a box RTS and a box ACVS")
+    if want_viol and not hot:
+        raise InvalidInputError(
+            "violations_out needs a box ACVS and a box or coordinate-ball RTS")
     if violations_out is not None and (violations_out.shape != (N, m)
                                        or violations_out.dtype != np.bool_):
         raise InvalidInputError(f"violations_out must be a ({N}, {m}) bool array")
     viol = violations_out if violations_out is not None else np.empty((0, m), dtype=np.bool_)
-    if not zono and acvs_box is not None:
+    if hot:
         c6 = np.zeros(6)
         h6 = np.zeros(6)
         c6[:n] = c
         h6[:n] = h
-        _twist_box_kernel(code, a, b, P, rot, c6, h6, lo, hi, float(rt),
+        _twist_box_kernel(code, a, b, P, rot, 0 if E is None else 1, c6, h6,
+                          np.zeros((2, 6)) if E is None else E, lo, hi, float(rt),
                           float(min_length) ** 2, float(accuracy), max(dmax, _TINY),
                           bool(want_mrcv), want_viol, margin, verdict, mrcv, viol, flag)
     else:
-        _twist_kernel(code, n, a, b, P, rot, c, h, G, zono, acvs_box is not None, lo, hi, C,
-                      d, float(rt), float(min_length) ** 2, float(accuracy), max(dmax, _TINY),
-                      bool(want_mrcv), margin, verdict, mrcv, flag)
+        _twist_kernel(code, n, a, b, P, rot, c, h, G, zono, ell, Lall, boff,
+                      acvs_box is not None, lo, hi, C, d, float(rt), float(min_length) ** 2,
+                      float(accuracy), max(dmax, _TINY), bool(want_mrcv), margin, verdict,
+                      mrcv, flag)
     return margin, verdict, (mrcv if want_mrcv else None), flag
 
 
