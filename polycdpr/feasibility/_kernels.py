@@ -322,22 +322,21 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             flag[k] = ((not (sqmin[q] > min_sq)) | (not math.isfinite(chk[q]))
                        | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale))
         if want_mrcv:
-            for i in range(m):
-                mri = mr_blk[i]
-                for q in range(L):
-                    mrcv[start + q, i] = mri[q]
+            for q in range(L):
+                for i in range(m):
+                    mrcv[start + q, i] = mr_blk[i, q]
         if want_viol:
             # cable i is broken when its slack is below -thr (the numpy mask); a
             # slack within the rounding of -thr is left to the numpy path
-            close = np.zeros(L, dtype=np.bool_)
-            for i in range(m):
-                sli = sl_blk[i]
-                for q in range(L):
-                    s = sli[q]
-                    viol[start + q, i] = s < nthr[q]
-                    close[q] |= abs(s - nthr[q]) <= near[q]
             for q in range(L):
-                flag[start + q] |= close[q]
+                t = nthr[q]
+                r = near[q]
+                close = False
+                for i in range(m):
+                    s = sl_blk[i, q]
+                    viol[start + q, i] = s < t
+                    close |= abs(s - t) <= r
+                flag[start + q] |= close
 
 
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,7 +47,7 @@ from polycdpr.feasibility import (
     limits_box,
     required_form,
 )
-from polycdpr.feasibility.forms import BoxForm, ZonotopeForm
+from polycdpr.feasibility.forms import BoxForm, EllipsoidForm, ZonotopeForm
 from polycdpr.robot.model import CableRobot
 from polycdpr.robot.protocol import Robot
 from polycdpr.robot.rotations import as_rotation_matrices
@@ -218,17 +218,27 @@ class _KernelPoses:
         return self.P[k], (self.orientation[k] if self.batched else self.orientation)
 
 
-def _kernel_poses(robot: Any, positions: Any, orientation: Any) -> _KernelPoses | None:
+def _min_length(robot: CableRobot) -> float:
+    """The length at or below which the robot raises ZeroLengthCableError."""
+    a = np.asarray(robot.exit_points)
+    b = np.asarray(robot.attachment_points)
+    scale = float(max(np.abs(a).max(), np.abs(b).max(), tolerance.TINY))
+    return float(tolerance.threshold(tolerance.rtol(), scale))
+
+
+def _kernel_poses(robot: Any, positions: Any, orientation: Any,
+                  min_length: float | None = None) -> _KernelPoses | None:
     """The poses for a kernel, or None when the kernel does not apply: a robot that
-    is not a :class:`CableRobot` (its model may differ), or any pose or orientation
-    the robot would refuse (the numpy path then raises its own error)."""
+    is not a :class:`CableRobot` (its model may differ), or an orientation the
+    robot would refuse (the numpy path then raises its own error).  A non-finite
+    position is left to the kernel, which flags its pose (the numpy path then
+    raises there)."""
     if type(robot) is not CableRobot:
         return None
     try:
         P = np.asarray(positions, dtype=np.float64)
         kind = robot.pattern.orientation
-        if P.ndim != 2 or P.shape[0] < max(KERNEL_MIN_POSES, 1) or P.shape[1] != robot.dp \
-                or not np.isfinite(P).all():
+        if P.ndim != 2 or P.shape[0] < max(KERNEL_MIN_POSES, 1) or P.shape[1] != robot.dp:
             return None
         N = P.shape[0]
         orient: Any = None
@@ -250,12 +260,17 @@ def _kernel_poses(robot: Any, positions: Any, orientation: Any) -> _KernelPoses 
                 orient = R[0] if single else R
     except (PolycdprError, TypeError, ValueError):
         return None
-    a = np.asarray(robot.exit_points)
-    b = np.asarray(robot.attachment_points)
-    # the length at or below which the robot raises ZeroLengthCableError
-    scale = float(max(np.abs(a).max(), np.abs(b).max(), tolerance.TINY))
-    min_length = float(tolerance.threshold(tolerance.rtol(), scale))
+    if min_length is None:
+        min_length = _min_length(robot)
     return _KernelPoses(robot, P, orient, batched, min_length)
+
+
+def _fits(a: Any, shape: tuple[int, ...], dtype: Any) -> Any:
+    """``a`` when it is a writeable contiguous array of that shape and dtype, else None."""
+    if isinstance(a, np.ndarray) and a.shape == shape and a.dtype == dtype \
+            and a.flags.c_contiguous and a.flags.writeable:
+        return a
+    return None
 
 
 def _complete(
@@ -300,6 +315,24 @@ def _complete(
                            metrics=metrics), f
 
 
+#: the kernel plans of the last conditions evaluated, by ``id(condition)``: the
+#: chunks of a sweep share one
+_PLANS: dict[int, tuple[Any, Any, Any]] = {}
+_MAX_PLANS = 8
+
+
+@dataclass(frozen=True)
+class _TwistPlan:
+    """What the twist kernel takes besides the poses (see ``TwistCondition._kernel_plan``)."""
+
+    c: Array  # the RTS centre
+    kw: dict[str, Any]  # the sets' normal forms as keyword arguments of twist_margins
+    rt: float
+    width: int  # constraints of the violations mask
+    mask: bool  # the kernel gives the per-cable mask (the hot path)
+    min_length: float
+
+
 @dataclass(frozen=True)
 class TwistCondition:
     """Twist feasibility: the RTS is producible within the ACVS (seed paper, eq. (7)).
@@ -329,8 +362,17 @@ class TwistCondition:
         """The ACVS: the one given, or the box of ``robot.velocity_limits``."""
         return limits_box(robot, "velocity_limits", "acvs") if self.acvs is None else self.acvs
 
-    def evaluate(self, robot: Robot, positions: Array, orientation: Any) -> ConditionResult:
+    #: ``evaluate`` takes ``out=``: a sweep's arrays to write the results into
+    writes_in_place: ClassVar[bool] = True
+
+    def evaluate(self, robot: Robot, positions: Array, orientation: Any,
+                 out: Mapping[str, NDArray[Any]] | None = None) -> ConditionResult:
         """Twist feasibility at the poses.
+
+        ``out`` (optional): arrays ``"feasible"`` (k,), ``"margin"`` (k,) and, when
+        their shapes fit, ``"mrcv"`` (k, m) and ``"violations"`` (k, m) the fused
+        kernel writes its results into (a sweep's own, so that a chunk is not
+        copied); the result's arrays are then those (the numpy path ignores it).
 
         Algorithm
         ---------
@@ -345,7 +387,7 @@ class TwistCondition:
         """
         acvs = self.limits(robot)
         if self.use_kernels and USE_KERNELS and self.method == "cable-space":
-            res = self._by_kernel(robot, positions, orientation, acvs)
+            res = self._by_kernel(robot, positions, orientation, acvs, out)
             if res is not None:
                 return res
         return self._by_numpy(robot, positions, orientation, acvs)
@@ -367,12 +409,25 @@ class TwistCondition:
         return ConditionResult(res.feasible, res.margin, res.violations, res.method,
                                metrics=metrics)
 
-    def _by_kernel(self, robot: Robot, positions: Any, orientation: Any,
-                   acvs: ConvexSet) -> ConditionResult | None:
-        """The fused kernel's answer, or None where it does not apply."""
-        poses = _kernel_poses(robot, positions, orientation)
-        if poses is None:
+    def _kernel_plan(self, robot: Robot, acvs: ConvexSet) -> _TwistPlan | None:
+        """The kernel's arguments for this robot and ACVS (the sets' normal forms),
+        or None when no kernel applies; kept for the chunks of a sweep."""
+        # a condition and a robot are immutable, and so is the ACVS taken from the
+        # robot: the pair is the key (by identity; the entry holds both alive)
+        hit = _PLANS.get(id(self))
+        if hit is not None and hit[0] is self and hit[1] is robot:
+            return hit[2]  # type: ignore[no-any-return]
+        plan = self._make_plan(robot, acvs)
+        if len(_PLANS) >= _MAX_PLANS:
+            _PLANS.pop(next(iter(_PLANS)), None)
+        _PLANS[id(self)] = (self, robot, plan)  # one assignment: safe for threads
+        return plan
+
+    def _make_plan(self, robot: Robot, acvs: ConvexSet) -> _TwistPlan | None:
+        if type(robot) is not CableRobot:
             return None
+        from polycdpr.feasibility import _kernels  # numba compiles on first use only
+
         kw: dict[str, Any] = {}
         try:
             req = required_form("rts", self.rts, robot.n, "the twist (columns of J)")
@@ -387,23 +442,49 @@ class TwistCondition:
             width = lim.n_constraints
         except PolycdprError:
             return None
+        hot = False
         if isinstance(req, BoxForm):
             kw["rts_half_widths"] = req.h
-            if lim.box is not None:  # the hot path gives the per-cable mask itself
-                kw["violations_out"] = np.empty((poses.P.shape[0], robot.m), dtype=bool)
+            hot = True
         elif type(req) is ZonotopeForm:
             kw["rts_generators"] = req.G
+        elif type(req) is EllipsoidForm:
+            kw["rts_ellipsoids"] = list(req.Ls)
+            hot = _kernels.coordinate_ellipsoids(req.Ls, robot.n) is not None
         else:
+            return None
+        # the hot path (box ACVS) gives the per-cable mask itself
+        return _TwistPlan(np.asarray(req.c, dtype=np.float64), kw, rt, width,
+                          hot and lim.box is not None, _min_length(robot))
+
+    def _by_kernel(self, robot: Robot, positions: Any, orientation: Any, acvs: ConvexSet,
+                   out: Mapping[str, NDArray[Any]] | None = None) -> ConditionResult | None:
+        """The fused kernel's answer, or None where it does not apply."""
+        plan = self._kernel_plan(robot, acvs)
+        if plan is None:
+            return None
+        poses = _kernel_poses(robot, positions, orientation, plan.min_length)
+        if poses is None:
             return None
         from polycdpr.feasibility import _kernels  # numba compiles on first use only
 
+        N, m = poses.P.shape[0], int(robot.m)
+        sink = dict(out or {})
+        ends = (_fits(sink.get("margin"), (N,), np.float64),
+                _fits(sink.get("feasible"), (N,), np.bool_), np.empty(N, dtype=bool))
+        viol = None
+        if plan.mask:
+            viol = _fits(sink.get("violations"), (N, m), np.bool_)
+            viol = np.empty((N, m), dtype=bool) if viol is None else viol
+        mrcv_out = _fits(sink.get("mrcv"), (N, m), np.float64) if self.mrcv else None
         margin, feasible, mrcv, fallback = _kernels.twist_margins(
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
-            poses.orientation, req.c, rt=rt, min_length=poses.min_length,
-            want_mrcv=self.mrcv, **kw)
-        done = _complete(margin, feasible, fallback, width, "cable-space",
-                         lambda k: self._by_numpy(robot, *poses.rows(k), acvs),
-                         kw.get("violations_out"))
+            poses.orientation, plan.c, rt=plan.rt, min_length=plan.min_length,
+            want_mrcv=self.mrcv, violations_out=viol, mrcv_out=mrcv_out,
+            out=None if ends[0] is None or ends[1] is None else ends,  # type: ignore[arg-type]
+            **plan.kw)
+        done = _complete(margin, feasible, fallback, plan.width, "cable-space",
+                         lambda k: self._by_numpy(robot, *poses.rows(k), acvs), viol)
         if done is None:
             return None
         res, k = done

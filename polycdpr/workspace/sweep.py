@@ -145,7 +145,22 @@ def _stack_violations(parts: list[NDArray[np.bool_] | None]) -> NDArray[np.bool_
     arrays = [v for v in parts if v is not None]
     if len({v.shape[1:] for v in arrays}) != 1:
         return None
+    if len(arrays) == 1:
+        return arrays[0]
     return np.concatenate(arrays, axis=0)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether two arrays are the same memory (a condition wrote into the sweep's own)."""
+    return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.shape == b.shape
+            and a.strides == b.strides and a.dtype == b.dtype
+            and a.__array_interface__["data"][0] == b.__array_interface__["data"][0])
+
+
+def _put(target: NDArray[Any], rows: slice, value: Any) -> None:
+    view = target[rows]
+    if not _same(view, value):
+        view[...] = value
 
 
 @dataclass
@@ -158,12 +173,50 @@ class _Out:
     metrics: dict[str, Array] = field(default_factory=dict)
     violations: list[NDArray[np.bool_] | None] = field(default_factory=list)
 
+    #: the whole sweep's violations mask, once its width is known (local sweeps)
+    violation_rows: NDArray[np.bool_] | None = None
+
     def put_metrics(self, rows: slice, extra: Any, n: int) -> None:
         for key, value in (extra or {}).items():
             value = np.asarray(value)
             if key not in self.metrics:
                 self.metrics[key] = np.empty((n, *value.shape[1:]), dtype=value.dtype)
-            self.metrics[key][rows] = value
+            _put(self.metrics[key], rows, value)
+
+    def sink(self, rows: slice) -> dict[str, NDArray[Any]]:
+        """Views of this condition's arrays at ``rows``, for a condition that writes
+        its results in place (``evaluate(..., out=...)``): no copy per chunk."""
+        out: dict[str, NDArray[Any]] = {"feasible": self.feasible[rows],
+                                        "margin": self.margin[rows]}
+        out.update((key, v[rows]) for key, v in self.metrics.items())
+        if self.violation_rows is not None:
+            out["violations"] = self.violation_rows[rows]
+        return out
+
+    def put(self, rows: slice, res: Any, n: int) -> None:
+        """One chunk's result at ``rows`` of a sweep of ``n`` poses (not reduced)."""
+        _put(self.feasible, rows, res.feasible)
+        _put(self.margin, rows, res.margin)
+        v = res.violations
+        if v is not None and self.violation_rows is None and rows.start == 0 \
+                and n > rows.stop and not self.violations:
+            # a local sweep keeps one mask for all chunks (no concatenation at the end)
+            self.violation_rows = np.empty((n, *np.shape(v)[1:]), dtype=bool)
+        buf = self.violation_rows
+        if buf is not None and v is not None and np.shape(v) == buf[rows].shape:
+            _put(buf, rows, v)
+            self.violations.append(buf[rows])
+        else:
+            self.violations.append(v)
+        self.put_metrics(rows, getattr(res, "metrics", None), n)
+
+    def finish(self) -> None:
+        """Replace the chunks' views of the one mask by the mask itself."""
+        buf = self.violation_rows
+        if buf is not None and self.violations and all(
+                v is not None and v.base is buf for v in self.violations) \
+                and sum(v.shape[0] for v in self.violations) == buf.shape[0]:
+            self.violations = [buf]
 
 
 def _decide(feasible: NDArray[np.bool_], margin: Array, for_all: bool
@@ -326,7 +379,10 @@ def sweep(
             P, ori = ps.chunk(rows)
             results = []
             for c, name in zip(conds, names, strict=True):
-                res = _evaluate(c, robot, P, ori, rows)
+                # a condition that can write its results into the sweep's arrays
+                sink = outs[name].sink(rows) if reduced is None \
+                    and getattr(c, "writes_in_place", False) else None
+                res = _evaluate(c, robot, P, ori, rows, sink)
                 if res.method:
                     outs[name].method = res.method
                 results.append(res)
@@ -335,23 +391,25 @@ def sweep(
                     update(done, total)
             if reduced is None:
                 for res, name in zip(results, names, strict=True):
-                    out = outs[name]
-                    out.feasible[rows] = res.feasible
-                    out.margin[rows] = res.margin
-                    out.violations.append(res.violations)
-                    out.put_metrics(rows, getattr(res, "metrics", None), N)
+                    outs[name].put(rows, res, N)
                 continue
             _reduce_chunk(results, names, outs, scales, reduced, rows, K, for_all, n_out)
     finally:
         if bar is not None:
             bar.close()
+    for out in outs.values():
+        out.finish()
     return _assemble(robot, ps, conds, names, outs, scales, reduced, K, for_all)
 
 
-def _evaluate(c: Condition, robot: Robot, P: Array, ori: Any, rows: slice) -> Any:
-    """One condition on the poses ``rows`` (positions ``P``, orientation ``ori``)."""
+def _evaluate(c: Condition, robot: Robot, P: Array, ori: Any, rows: slice,
+              sink: dict[str, NDArray[Any]] | None = None) -> Any:
+    """One condition on the poses ``rows`` (positions ``P``, orientation ``ori``);
+    ``sink``: the arrays a condition that writes in place may write its results to."""
     cond = c.for_rows(rows) if hasattr(c, "for_rows") else c
     try:
+        if sink is not None:
+            return cond.evaluate(robot, P, ori, out=sink)  # type: ignore[call-arg]
         return cond.evaluate(robot, P, ori)
     except ZeroLengthCableError as exc:
         raise ZeroLengthCableError("poses", exc.pose + int(rows.start or 0),
