@@ -1,0 +1,175 @@
+"""Twist-condition sweeps through the fused kernels against the numpy path alone.
+
+The oracle is the same sweep with ``use_kernels=False`` (the public
+:mod:`polycdpr.twist` calls on the robot's batched Jacobians).  Ball and
+product-of-balls RTS take the kernels; a sweep whose chunks the kernel writes in
+place (:meth:`TwistCondition.evaluate` with ``out=``), whose last chunk is too
+small for the kernel, and whose every chunk is evaluated again must give the same
+verdicts and violations, and margins and MRCVs equal to 1e-12 of the pose's scale.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from polycdpr import twist, workspace
+from polycdpr.feasibility import _kernels
+from polycdpr.robot import CableRobot, list_robots, load_robot
+from polycdpr.sets import Ball, CartesianProduct
+from polycdpr.sets.hpolytope import HPolytope
+from polycdpr.sets.zonotope import Box
+from polycdpr.workspace import conditions
+
+AGREE = 1e-12
+N = 1100  # above conditions.KERNEL_MIN_POSES
+
+
+@pytest.fixture
+def counts(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
+    """Poses the twist kernel evaluated (and flagged) during a test."""
+    seen = {"twist": 0, "flagged": 0}
+    fn = _kernels.twist_margins
+
+    def wrapped(*args: Any, **kw: Any) -> Any:
+        out = fn(*args, **kw)
+        seen["twist"] += out[0].shape[0]
+        seen["flagged"] += int(out[3].sum())
+        return out
+
+    monkeypatch.setattr(_kernels, "twist_margins", wrapped)
+    yield seen
+
+
+def _poses(robot: CableRobot, n: int, rng: np.random.Generator, batched: bool) -> tuple[Any, Any]:
+    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
+    lo, hi = np.asarray(bounds, dtype=float).T
+    P = lo + (hi - lo) * rng.random((n, robot.dp))
+    kind = robot.pattern.orientation
+    if kind == "angle":
+        return P, (rng.uniform(-0.4, 0.4, n) if batched else 0.2)
+    if kind == "rotation":
+        if batched:
+            return P, Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.2).as_matrix()
+        return P, Rotation.from_rotvec([0.1, -0.15, 0.05]).as_matrix()
+    return P, None
+
+
+def _balls(robot: CableRobot) -> list[Any]:
+    """Unit-size ball RTS: one ball, and the product of a linear and an angular ball."""
+    n = robot.n
+    nt = 2 if robot.dp == 2 else 3
+    out: list[Any] = [Ball.origin(n, 1.0), Ball(np.full(n, 0.03), 1.0)]
+    if nt < n:
+        out.append(CartesianProduct(Ball.origin(nt, 1.0), Ball.origin(n - nt, 0.5)))
+    return out
+
+
+def _scaled(robot: CableRobot, P: Any, orient: Any, rts: Any, acvs: Any) -> Any:
+    """``rts`` scaled about the origin to the median twist capacity (mixed verdicts)."""
+    cap = twist.twist_capacity(robot.jacobian(P, orient), rts, acvs)
+    assert isinstance(cap, np.ndarray)
+    s = float(np.median(cap[np.isfinite(cap)]))
+    if isinstance(rts, Ball):
+        return Ball(np.asarray(rts.center) * s, float(rts.radius) * s)
+    return CartesianProduct(*(Ball(np.asarray(B.center) * s, float(B.radius) * s)
+                              for B in rts.sets))
+
+
+def _same(fast: Any, slow: Any, lim: float) -> None:
+    scale = np.maximum(slow.metrics["mrcv"].max(axis=1), lim)
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    assert fast.violations is not None and slow.violations is not None
+    np.testing.assert_array_equal(fast.violations, slow.violations)
+    np.testing.assert_array_less(np.abs(fast.margin - slow.margin), AGREE * scale)
+    np.testing.assert_array_less(
+        np.abs(fast.metrics["mrcv"] - slow.metrics["mrcv"]).max(axis=1), AGREE * scale)
+
+
+@pytest.mark.parametrize("name", list_robots())
+def test_ball_rts_conditions_take_the_kernel(name: str, counts: dict[str, int]) -> None:
+    robot = load_robot(name)
+    rng = np.random.default_rng(7)
+    lim = np.asarray(robot.velocity_limits)
+    box = Box(lim[:, 0], lim[:, 1])
+    rows = rng.normal(size=(2, robot.m))
+    poly = HPolytope(np.vstack([np.eye(robot.m), -np.eye(robot.m), rows]),
+                     np.concatenate([lim[:, 1], -lim[:, 0], 0.6 * np.abs(rows).sum(axis=1)]))
+    evaluated = 0
+    mixed = 0
+    for batched in (False, True):
+        P, orient = _poses(robot, N, rng, batched)
+        for acvs in (None, poly):
+            for base in _balls(robot):
+                rts = _scaled(robot, P, orient, base, box if acvs is None else acvs)
+                fast = workspace.twist_condition(rts, acvs).evaluate(robot, P, orient)
+                slow = workspace.twist_condition(rts, acvs, use_kernels=False).evaluate(
+                    robot, P, orient)
+                mixed += bool(slow.feasible.any() and not slow.feasible.all())
+                _same(fast, slow, float(np.abs(lim).max()))
+                evaluated += N
+    assert mixed >= evaluated // N // 2  # most settings can fail (some robots have one capacity)
+    assert counts["twist"] == evaluated
+    assert counts["flagged"] <= evaluated // 100
+
+
+@pytest.mark.parametrize("rts", ["box", "ball", "product"])
+def test_a_chunked_sweep_written_in_place_is_the_numpy_sweep(rts: str, counts: dict[str, int],
+                                                             monkeypatch: pytest.MonkeyPatch
+                                                             ) -> None:
+    robot = load_robot("cogiro")
+    rng = np.random.default_rng(3)
+    P, orient = _poses(robot, 2 * N + 300, rng, batched=True)
+    lim = np.asarray(robot.velocity_limits)
+    acvs = Box(lim[:, 0], lim[:, 1])
+    base = {"box": Box(-np.ones(6), np.ones(6)), "ball": Ball.origin(6, 1.0),
+            "product": CartesianProduct(Ball.origin(3, 1.0), Ball.origin(3, 0.5))}[rts]
+    if isinstance(base, Box):
+        s = float(np.median(twist.twist_capacity(robot.jacobian(P, orient), base, acvs)))
+        R: Any = Box(-np.full(6, s), np.full(6, s))
+    else:
+        R = _scaled(robot, P, orient, base, acvs)
+    cond = workspace.twist_condition(R)
+    # chunks of N, N and 300 poses: two written in place by the kernel, the last
+    # one (below KERNEL_MIN_POSES) by the numpy path into the same arrays
+    fast = workspace.sweep(robot, (P, orient), [cond], chunk_size=N)
+    assert counts["twist"] == 2 * N
+    monkeypatch.setattr(conditions, "USE_KERNELS", False)
+    slow = workspace.sweep(robot, (P, orient), [cond], chunk_size=N)
+    assert counts["twist"] == 2 * N
+    assert slow.feasible.any() and not slow.feasible.all()
+    _same(fast, slow, float(np.abs(lim).max()))
+    # a chunk of the sweep evaluated alone is the same (nothing kept from the sweep)
+    monkeypatch.setattr(conditions, "USE_KERNELS", True)
+    alone = cond.evaluate(robot, P[N:2 * N], orient[N:2 * N])
+    np.testing.assert_array_equal(alone.feasible, fast.feasible[N:2 * N])
+    np.testing.assert_array_equal(alone.margin, fast.margin[N:2 * N])
+    np.testing.assert_array_equal(alone.metrics["mrcv"], fast.metrics["mrcv"][N:2 * N])
+
+
+def test_out_arrays_are_written_and_returned(counts: dict[str, int]) -> None:
+    robot = load_robot("cogiro")
+    rng = np.random.default_rng(9)
+    P, orient = _poses(robot, N, rng, batched=True)
+    R = Ball.origin(6, 0.3)
+    cond = workspace.twist_condition(R)
+    ref = cond.evaluate(robot, P, orient)
+    out = {"feasible": np.zeros(N, dtype=bool), "margin": np.full(N, np.nan),
+           "mrcv": np.full((N, robot.m), np.nan), "violations": np.ones((N, robot.m), bool)}
+    res = cond.evaluate(robot, P, orient, out=out)
+    assert res.margin is out["margin"] and res.feasible is out["feasible"]
+    assert res.metrics["mrcv"] is out["mrcv"] and res.violations is out["violations"]
+    np.testing.assert_array_equal(out["margin"], ref.margin)
+    np.testing.assert_array_equal(out["feasible"], ref.feasible)
+    np.testing.assert_array_equal(out["mrcv"], ref.metrics["mrcv"])
+    np.testing.assert_array_equal(out["violations"], ref.violations)
+    # arrays of the wrong shape are not written: the result has its own
+    bad = {"margin": np.zeros(N - 1), "feasible": np.zeros(N, dtype=np.int8)}
+    res = cond.evaluate(robot, P, orient, out=bad)
+    assert not bad["margin"].any() and not bad["feasible"].any()
+    np.testing.assert_array_equal(res.margin, ref.margin)
+    assert counts["twist"] == 3 * N
