@@ -1,7 +1,8 @@
 """Benchmark: the fused numba kernels against the numpy path, side by side in one run.
 
 Run ``python benchmarks/bench_kernels.py [--poses 1000000] [--big] [--wrench-poses 64000]``
-(``--big`` adds the twist sweep over 10^7 positions).
+(``--big`` adds the twist sweep over 10^7 positions; ``--no-ball``, ``--no-wrench``
+skip those sections).
 
 * **TFW**: CoGiRo (3R3T, 8 cables) at identity orientation, a regular grid of
   positions in x in [-5, 5], y in [-3.5, 3.5], z in [0.5, 4.5] m, the box RTS
@@ -17,6 +18,9 @@ Run ``python benchmarks/bench_kernels.py [--poses 1000000] [--big] [--wrench-pos
   numpy: ``workspace.wrench_feasible_workspace(..., gravity=True)`` with the
   kernels off; the same sweep with the kernels on; the raw kernel
   :func:`polycdpr.feasibility._kernels_wrench.wrench_margins`.  Target >= 3x.
+* **Ball TFW**: the TFW above with the product-of-balls RTS of the CLI's
+  ``ball:0.5,0.5`` (``||v|| <= 0.5 m/s`` times ``||ω|| <= 0.5 rad/s``): the numpy
+  sweep against the kernel sweep (ratio printed).
 
 Times are the best of ``--repeats`` runs, wall clock and process CPU time (the
 machine is shared: CPU time is the fairer figure); kernel and numpy runs
@@ -298,6 +302,44 @@ def _twist_section(s: dict[str, Any], N: int, repeats: int) -> None:
                       "kernel": lambda: _twist_kernel(s, P)}, N)
 
 
+def _ball_rts() -> Any:
+    """The CLI's ``ball:0.5,0.5`` for CoGiRo: ``||v|| <= 0.5 m/s`` times ``||ω|| <= 0.5 rad/s``."""
+    from polycdpr.sets import Ball, CartesianProduct
+
+    return CartesianProduct(Ball.origin(3, 0.5), Ball.origin(3, 0.5))
+
+
+def _ball_sweep(s: dict[str, Any], g: Any, kernels: bool) -> Any:
+    from polycdpr import workspace
+
+    try:
+        _switch(kernels)
+        return workspace.twist_feasible_workspace(s["robot"], g, s["ball"], s["acvs"])
+    finally:
+        _switch(True)
+
+
+def _ball_section(s: dict[str, Any], N: int, repeats: int) -> None:
+    """TFW with a product-of-balls RTS: the numpy path against the kernel sweep."""
+    g = _grid(N)
+    N = len(g)
+    s = {**s, "ball": _ball_rts()}
+    ref = _ball_sweep(s, g, False)
+    fast = _ball_sweep(s, g, True)
+    rel = _agree_sweeps(fast, ref, np.maximum(ref.mrcv.max(axis=1), LIMIT), "ball TFW")
+    tn = ts = (np.inf, np.inf)
+    for _ in range(repeats):
+        tn = min(tn, best_of(lambda: _ball_sweep(s, g, False), 1))
+        ts = min(ts, best_of(lambda: _ball_sweep(s, g, True), 1))
+    print(f"TFW, CoGiRo, {N:,} positions, RTS ball:0.5,0.5 (||v|| <= 0.5, ||ω|| <= 0.5), "
+          f"feasible fraction {ref.fraction:.4f}; same verdicts and violations, max |Δ margin| "
+          f"/ scale {rel:.2g}")
+    print(f"  sweep, numpy path    {N / tn[0]:11.4g} poses/s  wall {tn[0]:.3f} s  "
+          f"cpu {tn[1]:.3f} s")
+    print(f"  sweep, kernels on    {N / ts[0]:11.4g} poses/s  wall {ts[0]:.3f} s  "
+          f"cpu {ts[1]:.3f} s   speed-up {tn[0] / ts[0]:.1f}x wall, {tn[1] / ts[1]:.1f}x cpu")
+
+
 def _wrench_scale(s: dict[str, Any], P: Any) -> Any:
     """Per pose: the size of the available wrench set and of ``RWS + w_e``."""
     W = s["robot"].wrench_matrix(P)
@@ -353,6 +395,8 @@ def main() -> None:
     parser.add_argument("--big", action="store_true", help="also 10^7 positions")
     parser.add_argument("--wrench-poses", type=int, default=64_000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-ball", action="store_true", help="skip the ball-RTS sweep")
+    parser.add_argument("--no-wrench", action="store_true", help="skip the WFW section")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -375,7 +419,10 @@ def main() -> None:
     _twist_section(s, args.poses, args.repeats)
     if args.big:
         _twist_section(s, 10_000_000, 1)
-    _wrench_section(s, args.wrench_poses, args.repeats)
+    if not args.no_ball:
+        _ball_section(s, args.poses, args.repeats)
+    if not args.no_wrench:
+        _wrench_section(s, args.wrench_poses, args.repeats)
 
 
 if __name__ == "__main__":

@@ -186,20 +186,23 @@ def _radius(kind: int, centred: bool, j0: float, j1: float, j2: float, j3: float
 
 
 @numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
-def _box_body(spatial: bool, kind: int, centred: bool, L: int, ax: float, ay: float,
+def _box_body(spatial: bool, kind: int, centred: bool, per_pose: bool, L: int, ax: float,
+              ay: float,
               az: float, px: Array, py: Array, pz: Array, rbx: Array, rby: Array, rbz: Array,
               h6: Array, c6: Array, E: Array, lo_i: float, hi_i: float, mg: Array,
               big: Array, sqmin: Array, chk: Array, mr: Array, sl: Array) -> None:
     """One cable over the poses of a block: straight-line code over contiguous
-    arrays, so that the loop vectorises.  ``mr`` receives the cable's MRCV, ``sl``
+    arrays, so that the loop vectorises.  ``R b_i`` is ``(rbx, rby, rbz)[q]`` per pose
+    or ``[0]`` for all (``per_pose`` False).  ``mr`` receives the cable's MRCV, ``sl``
     its slack (for the violations mask)."""
     for q in range(L):
-        r0 = rbx[q]
-        r1 = rby[q]
+        qr = q if per_pose else 0
+        r0 = rbx[qr]
+        r1 = rby[qr]
         l0 = (ax - px[q]) - r0
         l1 = (ay - py[q]) - r1
         if spatial:
-            r2 = rbz[q]
+            r2 = rbz[qr]
             l2 = (az - pz[q]) - r2
             sq = l0 * l0 + l1 * l1 + l2 * l2
             inv = 1.0 / math.sqrt(sq)
@@ -283,9 +286,9 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             b1 = b[i, 1]
             b2 = b[i, 2] if spatial else 0.0
             if not turning:
-                rbx[:] = b0
-                rby[:] = b1
-                rbz[:] = b2
+                rbx[0] = b0
+                rby[0] = b1
+                rbz[0] = b2
             elif per_pose:
                 # R b_i, the rows of R times b_i as the robot model forms them
                 if code == 3:
@@ -298,14 +301,14 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
                         rbx[q] = b0 * Rs[0, q] - b1 * Rs[1, q]
                         rby[q] = b0 * Rs[1, q] + b1 * Rs[0, q]
             elif code == 3:
-                rbx[:] = Rs[0, 0] * b0 + Rs[1, 0] * b1 + Rs[2, 0] * b2
-                rby[:] = Rs[3, 0] * b0 + Rs[4, 0] * b1 + Rs[5, 0] * b2
-                rbz[:] = Rs[6, 0] * b0 + Rs[7, 0] * b1 + Rs[8, 0] * b2
+                rbx[0] = Rs[0, 0] * b0 + Rs[1, 0] * b1 + Rs[2, 0] * b2
+                rby[0] = Rs[3, 0] * b0 + Rs[4, 0] * b1 + Rs[5, 0] * b2
+                rbz[0] = Rs[6, 0] * b0 + Rs[7, 0] * b1 + Rs[8, 0] * b2
             else:
-                rbx[:] = b0 * Rs[0, 0] - b1 * Rs[1, 0]
-                rby[:] = b0 * Rs[1, 0] + b1 * Rs[0, 0]
+                rbx[0] = b0 * Rs[0, 0] - b1 * Rs[1, 0]
+                rby[0] = b0 * Rs[1, 0] + b1 * Rs[0, 0]
             az = a[i, 2] if spatial else 0.0
-            _box_body(spatial, kind, centred, L, a[i, 0], a[i, 1], az, px, py, pz, rbx, rby,
+            _box_body(spatial, kind, centred, per_pose, L, a[i, 0], a[i, 1], az, px, py, pz, rbx, rby,
                       rbz, h6, c6, E, lo[i], hi[i], mg, big, sqmin, chk, mr_blk[i], sl_blk[i])
         nthr = np.empty(L)  # -rt * scale: a slack below it is a violation
         near = np.empty(L)  # accuracy * scale: the rounding a verdict must clear

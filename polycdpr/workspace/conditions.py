@@ -273,6 +273,26 @@ def _fits(a: Any, shape: tuple[int, ...], dtype: Any) -> Any:
     return None
 
 
+#: the most poses the numpy path completes at once (its memory is O(rows · m · n))
+NUMPY_ROWS: int = 65536
+
+
+def _numpy_rows(numpy_path: Any, k: NDArray[np.intp]) -> Any:
+    """``numpy_path(k)`` in pieces of :data:`NUMPY_ROWS` rows, joined."""
+    if k.size <= NUMPY_ROWS:
+        return numpy_path(k)
+    parts = [numpy_path(k[s:s + NUMPY_ROWS]) for s in range(0, k.size, NUMPY_ROWS)]
+    viol = None if any(p.violations is None for p in parts) or len(
+        {np.shape(p.violations)[1:] for p in parts}) != 1 \
+        else np.concatenate([p.violations for p in parts])
+    names = set.intersection(*(set(getattr(p, "metrics", {})) for p in parts))
+    metrics = {name: np.concatenate([np.asarray(p.metrics[name]) for p in parts])
+               for name in names}
+    return ConditionResult(np.concatenate([p.feasible for p in parts]),
+                           np.concatenate([p.margin for p in parts]), viol, parts[0].method,
+                           metrics=metrics)
+
+
 def _complete(
     margin: Array, feasible: NDArray[np.bool_], fallback: NDArray[np.bool_], width: int,
     method: str, numpy_path: Any, violations: NDArray[np.bool_] | None = None,
@@ -298,7 +318,7 @@ def _complete(
     if not k.size:
         return ConditionResult(feasible, margin, violations, method), k
     try:
-        sub = numpy_path(k)
+        sub = _numpy_rows(numpy_path, k)
     except PolycdprError:
         return None
     if sub.violations is None or sub.violations.shape != (k.size, width):
@@ -408,6 +428,17 @@ class TwistCondition:
                 metrics["mrcv"] = _twist.max_required_cable_velocity(J, self.rts)
         return ConditionResult(res.feasible, res.margin, res.violations, res.method,
                                metrics=metrics)
+
+    def kernel_applies(self, robot: Robot) -> bool:
+        """Whether ``evaluate`` runs the fused kernel for this robot (given poses it
+        takes): a sweep then gives it large chunks, which it writes in place."""
+        if not (self.use_kernels and USE_KERNELS and self.method == "cable-space"):
+            return False
+        try:
+            acvs = self.limits(robot)
+        except PolycdprError:
+            return False
+        return self._kernel_plan(robot, acvs) is not None
 
     def _kernel_plan(self, robot: Robot, acvs: ConvexSet) -> _TwistPlan | None:
         """The kernel's arguments for this robot and ACVS (the sets' normal forms),

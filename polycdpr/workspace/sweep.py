@@ -43,6 +43,11 @@ Progress = Callable[[int, int], Any]
 #: default number of poses evaluated at once (bounds the memory of a sweep)
 CHUNK_SIZE = 65536
 
+#: the fewest poses per chunk of a local sweep whose every condition runs a fused
+#: kernel that writes its results in place (its memory per chunk is that of the
+#: results): fewer, larger chunks spare the per-chunk cost (thread launch, Python)
+KERNEL_CHUNK = 1 << 20
+
 
 def _check_chunk_size(chunk_size: Any) -> int:
     if isinstance(chunk_size, (bool, np.bool_)) or not isinstance(chunk_size, numbers.Integral) \
@@ -180,6 +185,9 @@ class _Out:
         for key, value in (extra or {}).items():
             value = np.asarray(value)
             if key not in self.metrics:
+                if rows.start == 0 and value.shape[:1] == (n,) and value.base is None:
+                    self.metrics[key] = value  # one chunk for all: its own array, no copy
+                    continue
                 self.metrics[key] = np.empty((n, *value.shape[1:]), dtype=value.dtype)
             _put(self.metrics[key], rows, value)
 
@@ -374,6 +382,11 @@ def sweep(
             if bar is not None:
                 bar.close()
         return _assemble(robot, ps, conds, names, outs, scales, reduced, K, for_all)
+    if reduced is None and N > chunk and all(
+            getattr(c, "writes_in_place", False) and c.kernel_applies(robot)  # type: ignore[attr-defined]
+            for c in conds):
+        big = max(chunk, KERNEL_CHUNK)
+        chunks = [slice(s, min(s + big, N)) for s in range(0, N, big)]
     try:
         for rows in chunks:
             P, ori = ps.chunk(rows)

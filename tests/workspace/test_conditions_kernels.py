@@ -10,6 +10,7 @@ verdicts and violations, and margins and MRCVs equal to 1e-12 of the pose's scal
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Iterator
 from typing import Any
 
@@ -24,6 +25,9 @@ from polycdpr.sets import Ball, CartesianProduct
 from polycdpr.sets.hpolytope import HPolytope
 from polycdpr.sets.zonotope import Box
 from polycdpr.workspace import conditions
+
+# the module (``polycdpr.workspace.sweep`` is also the function's name)
+sweep_module = importlib.import_module("polycdpr.workspace.sweep")
 
 AGREE = 1e-12
 N = 1100  # above conditions.KERNEL_MIN_POSES
@@ -136,6 +140,7 @@ def test_a_chunked_sweep_written_in_place_is_the_numpy_sweep(rts: str, counts: d
     cond = workspace.twist_condition(R)
     # chunks of N, N and 300 poses: two written in place by the kernel, the last
     # one (below KERNEL_MIN_POSES) by the numpy path into the same arrays
+    monkeypatch.setattr(sweep_module, "KERNEL_CHUNK", 1)
     fast = workspace.sweep(robot, (P, orient), [cond], chunk_size=N)
     assert counts["twist"] == 2 * N
     monkeypatch.setattr(conditions, "USE_KERNELS", False)
@@ -173,3 +178,33 @@ def test_out_arrays_are_written_and_returned(counts: dict[str, int]) -> None:
     assert not bad["margin"].any() and not bad["feasible"].any()
     np.testing.assert_array_equal(res.margin, ref.margin)
     assert counts["twist"] == 3 * N
+
+
+def test_kernel_sweeps_take_large_chunks(counts: dict[str, int],
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    robot = load_robot("cogiro")
+    rng = np.random.default_rng(5)
+    P, _ = _poses(robot, 3 * N, rng, batched=False)
+    calls = []
+    fn = _kernels.twist_margins
+
+    def spy(*args: Any, **kw: Any) -> Any:
+        calls.append(np.shape(args[3])[0])
+        return fn(*args, **kw)
+
+    monkeypatch.setattr(_kernels, "twist_margins", spy)
+    cond = workspace.twist_condition(Ball.origin(6, 0.2))
+    ref = workspace.sweep(robot, P, [cond], chunk_size=500)
+    assert calls == [3 * N]  # one chunk: the kernel writes the whole sweep in place
+    monkeypatch.setattr(sweep_module, "KERNEL_CHUNK", 1400)
+    got = workspace.sweep(robot, P, [cond], chunk_size=500)
+    assert calls == [3 * N, 1400, 1400]  # the last 500 poses: below KERNEL_MIN_POSES
+    np.testing.assert_array_equal(got.feasible, ref.feasible)
+    np.testing.assert_array_equal(got.violations, ref.violations)
+    np.testing.assert_allclose(got.margin, ref.margin, rtol=0, atol=AGREE * 2.0)
+    # a condition the kernel does not take keeps the chunks asked for
+    calls.clear()
+    slow = workspace.twist_condition(Ball.origin(6, 0.2), use_kernels=False)
+    assert not slow.kernel_applies(robot)
+    workspace.sweep(robot, P, [slow], chunk_size=500)
+    assert calls == []
