@@ -19,8 +19,8 @@ skip those sections).
   kernels off; the same sweep with the kernels on; the raw kernel
   :func:`polycdpr.feasibility._kernels_wrench.wrench_margins`.  Target >= 3x.
 * **Ball TFW**: the TFW above with the product-of-balls RTS of the CLI's
-  ``ball:0.5,0.5`` (``||v|| <= 0.5 m/s`` times ``||ω|| <= 0.5 rad/s``): the numpy
-  sweep against the kernel sweep (ratio printed).
+  ``ball:1,0.645`` (``||v|| <= 1 m/s`` times ``||ω|| <= 0.645 rad/s``, near the
+  capacity: mixed verdicts): the numpy sweep against the kernel sweep (ratio printed).
 
 Times are the best of ``--repeats`` runs, wall clock and process CPU time (the
 machine is shared: CPU time is the fairer figure); kernel and numpy runs
@@ -302,11 +302,16 @@ def _twist_section(s: dict[str, Any], N: int, repeats: int) -> None:
                       "kernel": lambda: _twist_kernel(s, P)}, N)
 
 
+#: the ball RTS's radii (m/s, rad/s): a product of balls near CoGiRo's twist
+#: capacity, so that the verdicts are mixed over the grid
+BALL_RADII = (1.0, 0.645)
+
+
 def _ball_rts() -> Any:
-    """The CLI's ``ball:0.5,0.5`` for CoGiRo: ``||v|| <= 0.5 m/s`` times ``||ω|| <= 0.5 rad/s``."""
+    """The CLI's ``ball:A,B`` for CoGiRo: ``||v|| <= A m/s`` times ``||ω|| <= B rad/s``."""
     from polycdpr.sets import Ball, CartesianProduct
 
-    return CartesianProduct(Ball.origin(3, 0.5), Ball.origin(3, 0.5))
+    return CartesianProduct(Ball.origin(3, BALL_RADII[0]), Ball.origin(3, BALL_RADII[1]))
 
 
 def _ball_sweep(s: dict[str, Any], g: Any, kernels: bool) -> Any:
@@ -331,7 +336,9 @@ def _ball_section(s: dict[str, Any], N: int, repeats: int) -> None:
     for _ in range(repeats):
         tn = min(tn, best_of(lambda: _ball_sweep(s, g, False), 1))
         ts = min(ts, best_of(lambda: _ball_sweep(s, g, True), 1))
-    print(f"TFW, CoGiRo, {N:,} positions, RTS ball:0.5,0.5 (||v|| <= 0.5, ||ω|| <= 0.5), "
+    r1, r2 = BALL_RADII
+    print(f"TFW, CoGiRo, {N:,} positions, RTS ball:{r1:g},{r2:g} (||v|| <= {r1:g} m/s, "
+          f"||ω|| <= {r2:g} rad/s), "
           f"feasible fraction {ref.fraction:.4f}; same verdicts and violations, max |Δ margin| "
           f"/ scale {rel:.2g}")
     print(f"  sweep, numpy path    {N / tn[0]:11.4g} poses/s  wall {tn[0]:.3f} s  "

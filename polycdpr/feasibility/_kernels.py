@@ -333,6 +333,12 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             # slack within the rounding of -thr is left to the numpy path
             for q in range(L):
                 t = nthr[q]
+                if mg[q] >= t:
+                    # feasible: every slack is >= the margin >= -thr, and a slack
+                    # within the rounding of -thr puts the margin there (flagged)
+                    for i in range(m):
+                        viol[start + q, i] = False
+                    continue
                 r = near[q]
                 close = False
                 for i in range(m):
