@@ -16,7 +16,8 @@ one (3, 3) for 3R3T (already checked to be rotations).  ``min_length`` is the
 length at or below which a cable counts as zero (the robot model raises
 ``ZeroLengthCableError`` there: ``rtol(tol) * robot scale``).  Sets arrive in
 the normal forms of :mod:`polycdpr.twist`: the RTS as a centre ``c`` (n,) with
-either half-widths ``h`` (n,) (a box) or generators ``G`` (n, k) (a zonotope);
+half-widths ``h`` (n,) (a box), generators ``G`` (n, k) (a zonotope) or the
+``L_b`` (n, k_b) of a sum of ellipsoids (a ball, a product of balls);
 the ACVS as a box ``(lo, hi)`` (m,) each or as unit-norm rows ``C`` (R, m),
 ``d`` (R,) (``C l <= d``).  ``rt`` is the relative tolerance
 (:func:`polycdpr.tolerance.rtol`).
@@ -40,10 +41,15 @@ The caller completes the flagged poses with the numpy path, e.g.::
         mg[k], ok[k] = res.margin, res.feasible
         mrcv[k] = twist.max_required_cable_velocity(J, rts)
 
-Layout: the hot path (box RTS, box ACVS) runs cables outside and the poses of a
-block inside, over contiguous per-block arrays, so that the inner loop is
+Layout: the hot path (a box RTS, or a ball / product of balls in the twist's
+coordinates, against a box ACVS) runs cables outside and the poses of a block
+inside, over contiguous per-block arrays, so that the inner loop is
 straight-line code that vectorises (SIMD square roots and divisions); the
-general path (zonotope RTS or H-polytope ACVS) runs one pose at a time.
+general path (zonotope or other ellipsoid RTS, or H-polytope ACVS) runs one pose
+at a time.
+
+(Over 600 lines: the hot and the general kernel, their shared inline geometry and
+the one entry that chooses between them stay together.)
 
 Compilation happens once and is cached on disk (``cache=True``, in
 ``__pycache__`` beside this file or ``NUMBA_CACHE_DIR``): :func:`warm_up`
@@ -187,9 +193,8 @@ def _radius(kind: int, centred: bool, j0: float, j1: float, j2: float, j3: float
 
 @numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
 def _box_body(spatial: bool, kind: int, centred: bool, per_pose: bool, L: int, ax: float,
-              ay: float,
-              az: float, px: Array, py: Array, pz: Array, rbx: Array, rby: Array, rbz: Array,
-              h6: Array, c6: Array, E: Array, lo_i: float, hi_i: float, mg: Array,
+              ay: float, az: float, px: Array, py: Array, pz: Array, rbx: Array, rby: Array,
+              rbz: Array, h6: Array, c6: Array, E: Array, lo_i: float, hi_i: float, mg: Array,
               big: Array, sqmin: Array, chk: Array, mr: Array, sl: Array) -> None:
     """One cable over the poses of a block: straight-line code over contiguous
     arrays, so that the loop vectorises.  ``R b_i`` is ``(rbx, rby, rbz)[q]`` per pose
@@ -308,8 +313,9 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
                 rbx[0] = b0 * Rs[0, 0] - b1 * Rs[1, 0]
                 rby[0] = b0 * Rs[1, 0] + b1 * Rs[0, 0]
             az = a[i, 2] if spatial else 0.0
-            _box_body(spatial, kind, centred, per_pose, L, a[i, 0], a[i, 1], az, px, py, pz, rbx, rby,
-                      rbz, h6, c6, E, lo[i], hi[i], mg, big, sqmin, chk, mr_blk[i], sl_blk[i])
+            _box_body(spatial, kind, centred, per_pose, L, a[i, 0], a[i, 1], az, px, py, pz,
+                      rbx, rby, rbz, h6, c6, E, lo[i], hi[i], mg, big, sqmin, chk, mr_blk[i],
+                      sl_blk[i])
         nthr = np.empty(L)  # -rt * scale: a slack below it is a violation
         near = np.empty(L)  # accuracy * scale: the rounding a verdict must clear
         for q in range(L):
@@ -351,7 +357,7 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                   c: Array, h: Array, G: Array, zono: bool, ell: bool, Lall: Array,
-                  boff: Array, box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
+                  boff: NDArray[np.int64], box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
                   rt: float, min_sq: float, acc: float, dmax: float,
                   want_mrcv: bool, margin: Array, verdict: BoolArray, mrcv: Array,
                   flag: BoolArray) -> None:

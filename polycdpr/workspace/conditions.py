@@ -11,7 +11,8 @@ Where it applies, ``evaluate`` runs a fused numba kernel
 (:mod:`polycdpr.feasibility._kernels`, :mod:`polycdpr.feasibility._kernels_wrench`)
 that builds each cable's Jacobian row inline and never forms the (k, m, n)
 arrays: a :class:`~polycdpr.robot.CableRobot`, the ``"cable-space"`` twist
-method with a box or zonotope RTS and a box or H-polytope ACVS, the
+method with a box, zonotope or ellipsoid-sum RTS (a ball, a product of balls) and
+a box or H-polytope ACVS, the
 ``"wrench-space"`` wrench method with a box or zonotope RWS and box tensions.
 The numpy path (the public :mod:`polycdpr.twist` / :mod:`polycdpr.wrench` calls)
 evaluates every other case, chunks of fewer than :data:`KERNEL_MIN_POSES` poses
@@ -447,7 +448,7 @@ class TwistCondition:
         # robot: the pair is the key (by identity; the entry holds both alive)
         hit = _PLANS.get(id(self))
         if hit is not None and hit[0] is self and hit[1] is robot:
-            return hit[2]  # type: ignore[no-any-return]
+            return hit[2]
         plan = self._make_plan(robot, acvs)
         if len(_PLANS) >= _MAX_PLANS:
             _PLANS.pop(next(iter(_PLANS)), None)
@@ -512,7 +513,7 @@ class TwistCondition:
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
             poses.orientation, plan.c, rt=plan.rt, min_length=plan.min_length,
             want_mrcv=self.mrcv, violations_out=viol, mrcv_out=mrcv_out,
-            out=None if ends[0] is None or ends[1] is None else ends,  # type: ignore[arg-type]
+            out=None if ends[0] is None or ends[1] is None else ends,
             **plan.kw)
         done = _complete(margin, feasible, fallback, plan.width, "cable-space",
                          lambda k: self._by_numpy(robot, *poses.rows(k), acvs), viol)

@@ -221,9 +221,9 @@ class _Out:
     def finish(self) -> None:
         """Replace the chunks' views of the one mask by the mask itself."""
         buf = self.violation_rows
-        if buf is not None and self.violations and all(
-                v is not None and v.base is buf for v in self.violations) \
-                and sum(v.shape[0] for v in self.violations) == buf.shape[0]:
+        parts = [v for v in self.violations if v is not None and v.base is buf]
+        if buf is not None and parts and len(parts) == len(self.violations) \
+                and sum(v.shape[0] for v in parts) == buf.shape[0]:
             self.violations = [buf]
 
 
@@ -271,7 +271,9 @@ def sweep(
         With positions (N, dp): one orientation for every pose, or one per pose.
     chunk_size : int
         Poses per chunk: the sweep's memory is ``O(chunk_size · m · n)`` besides its
-        results.
+        results.  When every condition runs a fused kernel that writes its results
+        in place (``kernel_applies``), a local sweep takes chunks of at least
+        :data:`KERNEL_CHUNK` poses (their memory is that of the results).
     progress : bool or callable
         True: a progress bar (tqdm, on stderr); a callable: ``progress(done, total)``
         after each condition on each chunk (``total`` = poses × conditions).

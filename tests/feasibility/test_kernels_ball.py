@@ -68,7 +68,8 @@ def _ball_sets(robot: CableRobot, rng: np.random.Generator) -> dict[str, Any]:
            "offset ball": lambda s: Ball(c * s, s),
            "ellipsoid": lambda s: Ellipsoid(c * s, L * s)}
     if nt < n:  # the CLI's ball:A,B: a speed bound times an angular-rate bound
-        out["product"] = lambda s: CartesianProduct(Ball.origin(nt, s), Ball.origin(n - nt, 0.4 * s))
+        out["product"] = lambda s: CartesianProduct(Ball.origin(nt, s),
+                                                    Ball.origin(n - nt, 0.4 * s))
         out["offset product"] = lambda s: CartesianProduct(Ball(c[:nt] * s, s),
                                                            Ball(c[nt:] * s, 0.3 * s))
     else:
