@@ -273,7 +273,8 @@ def sweep(
         Poses per chunk: the sweep's memory is ``O(chunk_size · m · n)`` besides its
         results.  When every condition runs a fused kernel that writes its results
         in place (``kernel_applies``), a local sweep takes chunks of at least
-        :data:`KERNEL_CHUNK` poses (their memory is that of the results).
+        :data:`KERNEL_CHUNK` poses (their memory is that of the results; with
+        ``progress``, of at most a hundredth of the poses).
     progress : bool or callable
         True: a progress bar (tqdm, on stderr); a callable: ``progress(done, total)``
         after each condition on each chunk (``total`` = poses × conditions).
@@ -387,7 +388,8 @@ def sweep(
     if reduced is None and N > chunk and all(
             getattr(c, "writes_in_place", False) and c.kernel_applies(robot)  # type: ignore[attr-defined]
             for c in conds):
-        big = max(chunk, KERNEL_CHUNK)
+        # with a progress report, still about 100 steps
+        big = max(chunk, KERNEL_CHUNK if update is None else min(KERNEL_CHUNK, -(-N // 100)))
         chunks = [slice(s, min(s + big, N)) for s in range(0, N, big)]
     try:
         for rows in chunks:

@@ -202,6 +202,11 @@ def test_kernel_sweeps_take_large_chunks(counts: dict[str, int],
     np.testing.assert_array_equal(got.feasible, ref.feasible)
     np.testing.assert_array_equal(got.violations, ref.violations)
     np.testing.assert_allclose(got.margin, ref.margin, rtol=0, atol=AGREE * 2.0)
+    # a progress report keeps about a hundred steps (here the chunks asked for)
+    steps: list[int] = []
+    monkeypatch.setattr(sweep_module, "KERNEL_CHUNK", 1 << 20)
+    workspace.sweep(robot, P, [cond], chunk_size=1200, progress=lambda d, t: steps.append(d))
+    assert steps == [1200, 2400, 3 * N]
     # a condition the kernel does not take keeps the chunks asked for
     calls.clear()
     slow = workspace.twist_condition(Ball.origin(6, 0.2), use_kernels=False)
