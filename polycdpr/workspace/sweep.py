@@ -43,6 +43,11 @@ Progress = Callable[[int, int], Any]
 #: default number of poses evaluated at once (bounds the memory of a sweep)
 CHUNK_SIZE = 65536
 
+#: the fewest poses per chunk of a local sweep whose every condition runs a fused
+#: kernel that writes its results in place (its memory per chunk is that of the
+#: results): fewer, larger chunks spare the per-chunk cost (thread launch, Python)
+KERNEL_CHUNK = 1 << 20
+
 
 def _check_chunk_size(chunk_size: Any) -> int:
     if isinstance(chunk_size, (bool, np.bool_)) or not isinstance(chunk_size, numbers.Integral) \
@@ -145,7 +150,22 @@ def _stack_violations(parts: list[NDArray[np.bool_] | None]) -> NDArray[np.bool_
     arrays = [v for v in parts if v is not None]
     if len({v.shape[1:] for v in arrays}) != 1:
         return None
+    if len(arrays) == 1:
+        return arrays[0]
     return np.concatenate(arrays, axis=0)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether two arrays are the same memory (a condition wrote into the sweep's own)."""
+    return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.shape == b.shape
+            and a.strides == b.strides and a.dtype == b.dtype
+            and a.__array_interface__["data"][0] == b.__array_interface__["data"][0])
+
+
+def _put(target: NDArray[Any], rows: slice, value: Any) -> None:
+    view = target[rows]
+    if not _same(view, value):
+        view[...] = value
 
 
 @dataclass
@@ -158,12 +178,53 @@ class _Out:
     metrics: dict[str, Array] = field(default_factory=dict)
     violations: list[NDArray[np.bool_] | None] = field(default_factory=list)
 
+    #: the whole sweep's violations mask, once its width is known (local sweeps)
+    violation_rows: NDArray[np.bool_] | None = None
+
     def put_metrics(self, rows: slice, extra: Any, n: int) -> None:
         for key, value in (extra or {}).items():
             value = np.asarray(value)
             if key not in self.metrics:
+                if rows.start == 0 and value.shape[:1] == (n,) and value.base is None:
+                    self.metrics[key] = value  # one chunk for all: its own array, no copy
+                    continue
                 self.metrics[key] = np.empty((n, *value.shape[1:]), dtype=value.dtype)
-            self.metrics[key][rows] = value
+            _put(self.metrics[key], rows, value)
+
+    def sink(self, rows: slice) -> dict[str, NDArray[Any]]:
+        """Views of this condition's arrays at ``rows``, for a condition that writes
+        its results in place (``evaluate(..., out=...)``): no copy per chunk."""
+        out: dict[str, NDArray[Any]] = {"feasible": self.feasible[rows],
+                                        "margin": self.margin[rows]}
+        out.update((key, v[rows]) for key, v in self.metrics.items())
+        if self.violation_rows is not None:
+            out["violations"] = self.violation_rows[rows]
+        return out
+
+    def put(self, rows: slice, res: Any, n: int) -> None:
+        """One chunk's result at ``rows`` of a sweep of ``n`` poses (not reduced)."""
+        _put(self.feasible, rows, res.feasible)
+        _put(self.margin, rows, res.margin)
+        v = res.violations
+        if v is not None and self.violation_rows is None and rows.start == 0 \
+                and n > rows.stop and not self.violations:
+            # a local sweep keeps one mask for all chunks (no concatenation at the end)
+            self.violation_rows = np.empty((n, *np.shape(v)[1:]), dtype=bool)
+        buf = self.violation_rows
+        if buf is not None and v is not None and np.shape(v) == buf[rows].shape:
+            _put(buf, rows, v)
+            self.violations.append(buf[rows])
+        else:
+            self.violations.append(v)
+        self.put_metrics(rows, getattr(res, "metrics", None), n)
+
+    def finish(self) -> None:
+        """Replace the chunks' views of the one mask by the mask itself."""
+        buf = self.violation_rows
+        parts = [v for v in self.violations if v is not None and v.base is buf]
+        if buf is not None and parts and len(parts) == len(self.violations) \
+                and sum(v.shape[0] for v in parts) == buf.shape[0]:
+            self.violations = [buf]
 
 
 def _decide(feasible: NDArray[np.bool_], margin: Array, for_all: bool
@@ -210,7 +271,10 @@ def sweep(
         With positions (N, dp): one orientation for every pose, or one per pose.
     chunk_size : int
         Poses per chunk: the sweep's memory is ``O(chunk_size · m · n)`` besides its
-        results.
+        results.  When every condition runs a fused kernel that writes its results
+        in place (``kernel_applies``), a local sweep takes chunks of at least
+        :data:`KERNEL_CHUNK` poses (their memory is that of the results; with
+        ``progress``, of at most a hundredth of the poses).
     progress : bool or callable
         True: a progress bar (tqdm, on stderr); a callable: ``progress(done, total)``
         after each condition on each chunk (``total`` = poses × conditions).
@@ -321,12 +385,21 @@ def sweep(
             if bar is not None:
                 bar.close()
         return _assemble(robot, ps, conds, names, outs, scales, reduced, K, for_all)
+    if reduced is None and N > chunk and all(
+            getattr(c, "writes_in_place", False) and c.kernel_applies(robot)  # type: ignore[attr-defined]
+            for c in conds):
+        # with a progress report, still about 100 steps
+        big = max(chunk, KERNEL_CHUNK if update is None else min(KERNEL_CHUNK, -(-N // 100)))
+        chunks = [slice(s, min(s + big, N)) for s in range(0, N, big)]
     try:
         for rows in chunks:
             P, ori = ps.chunk(rows)
             results = []
             for c, name in zip(conds, names, strict=True):
-                res = _evaluate(c, robot, P, ori, rows)
+                # a condition that can write its results into the sweep's arrays
+                sink = outs[name].sink(rows) if reduced is None \
+                    and getattr(c, "writes_in_place", False) else None
+                res = _evaluate(c, robot, P, ori, rows, sink)
                 if res.method:
                     outs[name].method = res.method
                 results.append(res)
@@ -335,23 +408,25 @@ def sweep(
                     update(done, total)
             if reduced is None:
                 for res, name in zip(results, names, strict=True):
-                    out = outs[name]
-                    out.feasible[rows] = res.feasible
-                    out.margin[rows] = res.margin
-                    out.violations.append(res.violations)
-                    out.put_metrics(rows, getattr(res, "metrics", None), N)
+                    outs[name].put(rows, res, N)
                 continue
             _reduce_chunk(results, names, outs, scales, reduced, rows, K, for_all, n_out)
     finally:
         if bar is not None:
             bar.close()
+    for out in outs.values():
+        out.finish()
     return _assemble(robot, ps, conds, names, outs, scales, reduced, K, for_all)
 
 
-def _evaluate(c: Condition, robot: Robot, P: Array, ori: Any, rows: slice) -> Any:
-    """One condition on the poses ``rows`` (positions ``P``, orientation ``ori``)."""
+def _evaluate(c: Condition, robot: Robot, P: Array, ori: Any, rows: slice,
+              sink: dict[str, NDArray[Any]] | None = None) -> Any:
+    """One condition on the poses ``rows`` (positions ``P``, orientation ``ori``);
+    ``sink``: the arrays a condition that writes in place may write its results to."""
     cond = c.for_rows(rows) if hasattr(c, "for_rows") else c
     try:
+        if sink is not None:
+            return cond.evaluate(robot, P, ori, out=sink)  # type: ignore[call-arg]
         return cond.evaluate(robot, P, ori)
     except ZeroLengthCableError as exc:
         raise ZeroLengthCableError("poses", exc.pose + int(rows.start or 0),
