@@ -30,12 +30,11 @@ set, the LP ``min t s.t. W τ = w, τ_min <= τ <= t`` and takes the maximum: ex
 (up to the LP solver's accuracy) for the uniform limit, one small LP per pose and
 vertex, so only for small problems; it serves as an oracle of the bisection.
 
-:func:`certified_peak_speed` bounds the peak speeds over a continuous box of
-positions (every pose, not samples) by interval enclosures of the Jacobian rows
-refined by bisection.
-
-(About 700 lines, over the house limit of ~600: the sampled and the certified
-sizing share the module's vocabulary and are read together.)
+Over a continuous box of positions (every pose, not samples) the same questions
+have certified answers in :mod:`polycdpr.sizing_certified`, re-exported here:
+:func:`certified_peak_speed` (interval bounds of the peak speeds) and
+:func:`certified_winch_requirements` (tension limits proved by
+:func:`polycdpr.workspace.certify`, with speed and power bounds).
 """
 
 from __future__ import annotations
@@ -56,8 +55,8 @@ from polycdpr.feasibility import check_robot
 from polycdpr.robot.protocol import Robot
 from polycdpr.sets.base import ConvexSet
 
-__all__ = ["CertifiedPeakSpeed", "WinchRequirements", "certified_peak_speed",
-           "winch_requirements"]
+__all__ = ["CertifiedPeakSpeed", "CertifiedWinchRequirements", "WinchRequirements",
+           "certified_peak_speed", "certified_winch_requirements", "winch_requirements"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -296,6 +295,7 @@ def winch_requirements(
     See Also
     --------
     certified_peak_speed : peak speeds proved over every pose of a box of positions.
+    certified_winch_requirements : speed, tension and power bounds proved over a box.
 
     Algorithm
     ---------
@@ -482,221 +482,10 @@ def _vertices(S: ConvexSet) -> Array:
     return np.asarray(S.to_v().vertices, dtype=float)
 
 
-# --------------------------------------------------------------------------------------
-# Certified peak speeds over a region
-# --------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class CertifiedPeakSpeed:
-    """Per cable, an upper bound of the MRCV over a whole box of positions.
-
-    Attributes
-    ----------
-    bound : (m,) array
-        ``bound[i] >= MRCV_i(p)`` for **every** position ``p`` of the region (m/s),
-        proved by outward-rounded interval arithmetic.
-    sampled : (m,) array
-        The largest MRCV found at sampled positions (box centres and region corners):
-        a lower bound of the true peak, attained at ``sampled_pose[i]``.
-    sampled_pose : (m, dp) array
-        Where each sampled maximum is attained.
-    gap : float
-        The requested relative gap.
-    achieved_gap : (m,) array
-        ``(bound - sampled) / sampled``: the true peak lies in
-        ``[sampled, sampled (1 + achieved_gap)]``.
-    converged : bool
-        Whether every ``achieved_gap <= gap`` (False: ``min_width`` or ``max_boxes``
-        stopped the refinement first; ``bound`` is still an upper bound).
-    boxes : int
-        Boxes evaluated.
-    region : (lo, hi)
-    """
-
-    bound: Array
-    sampled: Array
-    sampled_pose: Array
-    gap: float
-    achieved_gap: Array
-    converged: bool
-    boxes: int
-    region: tuple[Array, Array]
-
-
-def certified_peak_speed(
-    robot: Robot,
-    region: Any,
-    rts: ConvexSet,
-    *,
-    orientation: Any = None,
-    gap: float = 0.01,
-    min_width: float | None = None,
-    max_boxes: int = 200_000,
-) -> CertifiedPeakSpeed:
-    """Upper bounds of each cable's peak required speed over a box of positions.
-
-    Parameters
-    ----------
-    robot : CableRobot
-    region : (lo, hi)
-        The box of positions, inside the robot's frame (as for
-        :func:`polycdpr.workspace.certify`).
-    rts : ConvexSet in R^n
-        The required twist set (Box, Zonotope, Ball, or a bounded polytope).
-    orientation : optional
-        One constant orientation: None (2T, 3T; the reference orientation otherwise),
-        an angle (1R2T), a rotation matrix (3R3T).
-    gap : float
-        Refine until ``bound <= sampled (1 + gap)`` for every cable, in (0, 1].
-    min_width : float, optional
-        Boxes narrower than this (m) are not bisected further; by default 1/256 of
-        the region's widest side.
-    max_boxes : int
-        Largest number of boxes kept open at once.
-
-    Returns
-    -------
-    CertifiedPeakSpeed
-
-    Raises
-    ------
-    InvalidInputError
-        When the region holds a position where some cable has zero length (its
-        direction, hence its speed, is undefined).
-    NumericalError
-        When some box narrower than ``min_width`` may still hold a zero-length cable
-        by the enclosures (close to such a position): no bound is claimed.
-
-    Algorithm
-    ---------
-    Branch and bound on the maximum of ``MRCV_i(p) = max(h_RTS(J_i(p)), h_RTS(-J_i(p)))``
-    (seed paper, eq. (13) and Fig. 4): over each box, ``h_RTS`` is bounded above on the
-    interval enclosure of the Jacobian rows (:func:`polycdpr.workspace.certified.
-    jacobian_enclosure`, Gouttefarde, Daney, Merlet, IEEE T-RO 27(1), 2011), and, for
-    an RTS with at most 64 vertices, from the exact ranges of ``J_i t_j`` at its
-    vertices; the smaller bound is kept.  The MRCV at each box centre is a lower bound
-    of the peak.  A box is bisected across its widest side while its upper bound
-    exceeds ``(1 + gap)`` times the best lower bound for some cable; the result is
-    the largest upper bound over the boxes kept.
-
-    Examples
-    --------
-    >>> from polycdpr import Box, load_robot, sizing
-    >>> robot = load_robot("paper-planar")
-    >>> res = sizing.certified_peak_speed(robot, ([1.0, 0.5], [2.5, 2.0]), Box([-1, -1], [1, 1]))
-    >>> bool(res.converged and (res.sampled <= res.bound).all())
-    True
-    >>> bool((res.bound <= 1.01 * res.sampled).all())
-    True
-    """
-    from polycdpr.interval import Interval
-    from polycdpr.sets.zonotope import Box
-    from polycdpr.workspace import certified as _cert
-
-    check_robot("robot", robot, needs=("n", "m", "dp", "jacobian", "pattern"))
-    n, m, dp = int(robot.n), int(robot.m), int(robot.dp)
-    lo0, hi0 = _cert._region(robot, region)
-    if not (isinstance(rts, ConvexSet) and rts.ambient_dim == n):
-        raise InvalidInputError(f"rts must be a polycdpr set in R^{n}, got {rts!r}")
-    gap_v = float(as_finite("gap", gap, ndim=0))
-    if not 0.0 < gap_v <= 1.0:
-        raise InvalidInputError(f"gap must be in (0, 1], got {gap_v!r}")
-    if min_width is None:
-        mw = float((hi0 - lo0).max()) / 256.0
-    else:
-        mw = float(as_finite("min_width", min_width, ndim=0))
-        if not mw > 0.0:
-            raise InvalidInputError(f"min_width must be positive, got {min_width!r}")
-    if isinstance(max_boxes, bool) or not isinstance(max_boxes, (int, np.integer)) \
-            or max_boxes < 1:
-        raise InvalidInputError(f"max_boxes must be a positive integer, got {max_boxes!r}")
-    ori = _cert._orientation(robot, orientation)
-    if isinstance(ori, Interval):
-        if not (ori.lo == ori.hi).all():
-            raise InvalidInputError("orientation must be one angle here, not a range")
-        point_ori: Any = float(ori.lo)
-    else:
-        point_ori = ori if robot.pattern.orientation == "rotation" else None
-    rb = _cert._rotated_attachments(robot, ori)
-    # where cable i has zero length: p = a_i - R b_i (enclosed); inside the region the
-    # Jacobian is undefined, so no bound exists
-    a = np.asarray(robot.exit_points, dtype=float)
-    z_lo, z_hi = (a, a) if rb is None else ((Interval(a) - rb).lo, (Interval(a) - rb).hi)
-    hit = ((z_hi >= lo0) & (z_lo <= hi0)).all(axis=1)
-    if hit.any():
-        i = int(np.flatnonzero(hit)[0])
-        raise InvalidInputError(
-            f"region holds the position where cable {i + 1} has zero length "
-            f"({z_lo[i].tolist()}): its speed is undefined there")
-    spec = _cert._Twist.of(robot, rts, Box(-np.ones(m), np.ones(m)), rb)
-    block = int(np.clip(_cert.BLOCK_VALUES // (m * spec.cost), 64, _cert.BLOCK))
-
-    def mrcv(P: Array) -> Array:
-        J = np.asarray(robot.jacobian(P, point_ori), dtype=float).reshape(P.shape[0], m, n)
-        return np.asarray(_twist.max_required_cable_velocity(J, rts)).reshape(P.shape[0], m)
-
-    def upper(lo: Array, hi: Array) -> tuple[Array, NDArray[np.bool_]]:
-        U = np.empty((lo.shape[0], m))
-        sing = np.empty(lo.shape[0], dtype=bool)
-        for a in range(0, lo.shape[0], block):
-            sl = slice(a, a + block)
-            bx = _cert._enclose(robot, lo[sl], hi[sl], rb)
-            S = spec._hull_support(bx).hi
-            u = np.maximum(S[:, :m], S[:, m:])
-            if spec.W is not None:
-                V = spec._vertex_support(bx.L).hi
-                u = np.minimum(u, np.maximum(V[:, :m], V[:, m:]))
-            U[sl] = np.where(bx.singular[:, None], np.inf, u)
-            sing[sl] = bx.singular
-        return U, sing
-
-    corners = np.where(((np.arange(2**dp)[:, None] >> np.arange(dp)) & 1).astype(bool),
-                       hi0, lo0)
-    samples = mrcv(corners)
-    k = np.argmax(samples, axis=0)
-    best, best_pose = samples[k, np.arange(m)], corners[k]
-    bound = np.zeros(m)
-    act_lo, act_hi = lo0[None].copy(), hi0[None].copy()
-    evaluated = 0
-    converged = True
-    while act_lo.shape[0]:
-        evaluated += act_lo.shape[0]
-        U, sing = upper(act_lo, act_hi)
-        C = act_lo / 2.0 + act_hi / 2.0
-        vals = mrcv(C)
-        k = np.argmax(vals, axis=0)
-        better = vals[k, np.arange(m)] > best
-        best = np.where(better, vals[k, np.arange(m)], best)
-        best_pose = np.where(better[:, None], C[k], best_pose)
-        width = act_hi - act_lo
-        axis = np.argmax(width, axis=1)
-        rows = np.arange(act_lo.shape[0])
-        mid = act_lo[rows, axis] / 2.0 + act_hi[rows, axis] / 2.0
-        splittable = (width.max(axis=1) >= mw) & (mid > act_lo[rows, axis]) & \
-            (mid < act_hi[rows, axis])
-        need = (U > best + gap_v * np.maximum(best, tolerance.TINY)).any(axis=1)
-        open_ = need & splittable
-        if 2 * int(open_.sum()) > max_boxes:
-            open_[:] = False
-        done = ~open_
-        if (done & sing).any():
-            b = int(np.flatnonzero(done & sing)[0])
-            raise NumericalError(
-                f"certified_peak_speed: the box {act_lo[b].tolist()} - {act_hi[b].tolist()} "
-                "may hold a zero-length cable (an exit point): the Jacobian is undefined "
-                "there; keep the region away from the exit points")
-        converged = converged and not (done & need).any()
-        if done.any():
-            bound = np.maximum(bound, U[done].max(axis=0))
-        o = np.flatnonzero(open_)
-        lo_l, hi_l = act_lo[o].copy(), act_hi[o].copy()
-        hi_l[np.arange(o.size), axis[o]] = mid[o]
-        lo_r, hi_r = act_lo[o].copy(), act_hi[o].copy()
-        lo_r[np.arange(o.size), axis[o]] = mid[o]
-        act_lo, act_hi = np.concatenate([lo_l, lo_r]), np.concatenate([hi_l, hi_r])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        achieved = np.where(best > 0.0, (bound - best) / best, np.where(bound > 0, np.inf, 0.0))
-    converged = bool(converged and (achieved <= gap_v).all())
-    return CertifiedPeakSpeed(bound, best, best_pose, gap_v, achieved, converged, evaluated,
-                              (lo0, hi0))
+# the certified variants build on the sampled ones above (imported last: they import this module)
+from polycdpr.sizing_certified import (  # noqa: E402
+    CertifiedPeakSpeed,
+    CertifiedWinchRequirements,
+    certified_peak_speed,
+    certified_winch_requirements,
+)
