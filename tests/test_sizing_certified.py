@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from polycdpr import Box, CableRobot, VPolytope, Zonotope, load_robot, sizing, twist
-from polycdpr.errors import InvalidInputError, ZeroLengthCableError
+from polycdpr import Box, CableRobot, VPolytope, Zonotope, dynamics, load_robot, sizing, twist, wrench
+from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
 from polycdpr.robot.rotations import rotation_from_rpy
 
 
@@ -93,3 +93,192 @@ def test_bad_input_and_singular_region() -> None:
         sizing.certified_peak_speed(robot, (corner + 1e-9, corner + 0.5), rts, min_width=0.1)
     # just beside it: the exact unit-vector ranges keep every box regular, the bound holds
     peak_check(robot, (corner + 1e-3, corner + 0.5), rts)
+
+
+# --------------------------------------------------------------------------------------
+# Certified tension limits
+# --------------------------------------------------------------------------------------
+
+POINT_MASS_EXITS = np.array([[-2.0, -2.0, 3.0], [2.0, -2.0, 3.0], [2.0, 2.0, 3.0],
+                             [-2.0, 2.0, 3.0], [0.0, 0.0, -1.0]])
+G = 9.81
+
+
+def _point_mass() -> CableRobot:
+    return CableRobot(POINT_MASS_EXITS, None, "3T", tension_limits=np.tile([10.0, 800.0], (5, 1)),
+                      mass=10.0)
+
+
+def _lp_limit(W: np.ndarray, w: np.ndarray, lo: np.ndarray) -> float:
+    """Brute-force oracle (one sparse LP, scipy's HiGHS): the smallest ``t`` such that
+    ``W_k τ_kj = w_j, lo <= τ_kj <= t`` for every pose ``k`` and wrench ``j``
+    (``t`` shared, the ``τ_kj`` free: the largest of the pointwise requirements)."""
+    from scipy import sparse
+    from scipy.optimize import linprog
+
+    K, n, m = W.shape
+    J = w.shape[0]
+    blocks = K * J
+    A_eq = sparse.hstack([sparse.block_diag([W[k] for k in range(K) for _ in range(J)]),
+                          sparse.csr_matrix((blocks * n, 1))])
+    b_eq = np.tile(w, (K, 1)).reshape(-1)
+    A_ub = sparse.hstack([sparse.eye(blocks * m), -np.ones((blocks * m, 1))])
+    cost = np.zeros(blocks * m + 1)
+    cost[-1] = 1.0
+    res = linprog(cost, A_ub=A_ub.tocsr(), b_ub=np.zeros(blocks * m), A_eq=A_eq.tocsr(),
+                  b_eq=b_eq, bounds=[(float(x), None) for x in np.tile(lo, blocks)]
+                  + [(None, None)], method="highs")
+    assert res.status == 0, res.message
+    return float(res.x[-1])
+
+
+def _certified_point_mass(**kw: Any) -> tuple[CableRobot, Any, sizing.CertifiedWinchRequirements]:
+    robot = _point_mass()
+    region = (np.array([-0.4, -0.3, 1.0]), np.array([0.4, 0.3, 1.6]))
+    acc = Box(-1.5 * np.ones(3), 1.5 * np.ones(3))
+    req = sizing.certified_winch_requirements(
+        robot, region, rts=Box(-np.ones(3), np.ones(3)), accelerations=acc,
+        min_width=0.05, resolution=0.02, **kw)
+    return robot, region, req
+
+
+def test_point_mass_certified_limit_against_brute_force() -> None:
+    robot, (lo, hi), req = _certified_point_mass(per_cable=False)
+    assert req.kind == "dynamic" and req.exact and req.enclosure == ""
+    assert (np.asarray(req.proof.status) == "feasible").all() and not req.proof.truncated
+    assert req.tension_sampled <= req.tension_bound <= 1.1 * req.tension_sampled
+    # brute force: for a point mass the required set is m (A - g) exactly, the LP value is
+    # convex in the wrench, so its maximum over the acceleration box is at a vertex
+    rng = np.random.default_rng(3)
+    corners = np.array(np.meshgrid(*[[a, b] for a, b in zip(lo, hi)])).reshape(3, -1).T
+    P = np.vstack([corners, lo + (hi - lo) * rng.random((200, 3))])
+    V = np.array(np.meshgrid(*[[-1.5, 1.5]] * 3)).reshape(3, -1).T
+    need = _lp_limit(robot.wrench_matrix(P), 10.0 * (V + [0.0, 0.0, G]), req.lower)
+    assert need <= req.tension_bound
+    # the bracket is tight: within 10 % at this min_width (the sampled lower end is
+    # winch_requirements on the 5 x 5 x 5 grid, tested against LPs in test_sizing.py)
+    assert req.samples == 125
+    assert req.tension_bound <= 1.1 * max(need, req.tension_sampled)
+    # tension-space verdicts at random poses with the certified limit: all feasible
+    res = dynamics.dynamic_feasible(robot, P, Box(-1.5 * np.ones(3), 1.5 * np.ones(3)),
+                                    tensions=Box(req.lower, np.full(5, req.tension_bound)),
+                                    method="tension-space")
+    assert np.asarray(res.feasible).all()
+    # speeds: proved bounds over the region, power = speed bound x tension bound
+    assert req.speed_bound is not None and req.speed_sampled is not None
+    v = np.asarray(twist.max_required_cable_velocity(robot.jacobian(P), Box(-np.ones(3),
+                                                                            np.ones(3))))
+    assert (v <= req.speed_bound * (1 + 1e-12)).all()
+    assert (req.speed_sampled <= req.speed_bound).all()
+    np.testing.assert_allclose(req.power_bound, req.speed_bound * req.tension_bound, rtol=1e-15)
+    assert "certified winch requirements" in str(req) and "cable" in req.table()
+
+
+@pytest.mark.slow
+def test_point_mass_per_cable_limits_are_proved() -> None:
+    robot, (lo, hi), req = _certified_point_mass(per_cable=True)
+    cab, cab_s = req.cable_tension_bound, req.cable_tension_sampled
+    assert cab is not None and cab_s is not None
+    assert (cab_s <= cab + 1e-9).all() and (cab <= req.tension_bound).all()
+    rng = np.random.default_rng(4)
+    P = lo + (hi - lo) * rng.random((300, 3))
+    acc = Box(-1.5 * np.ones(3), 1.5 * np.ones(3))
+    for i in range(robot.m):
+        top = np.full(robot.m, req.tension_bound)
+        top[i] = cab[i]
+        ok = dynamics.dynamic_feasible(robot, P, acc, tensions=Box(req.lower, top))
+        assert np.asarray(ok.feasible).all()
+
+
+def test_static_planar_certified_limit() -> None:
+    robot = load_robot("paper-planar")
+    region = ([1.2, 0.8], [2.2, 1.4])
+    rws = Box([-5.0, -5.0], [5.0, 5.0])
+    req = sizing.certified_winch_requirements(robot, region, rws=rws, lower=0.0, gravity=False,
+                                              min_width=0.02, resolution=0.02)
+    assert req.kind == "static" and req.speed_bound is None and req.power_bound is None
+    assert req.tension_sampled <= req.tension_bound
+    rng = np.random.default_rng(2)
+    P = np.asarray(region[0]) + np.ptp(np.asarray(region), axis=0) * rng.random((500, 2))
+    m = robot.m
+    res = wrench.wrench_feasible(robot.wrench_matrix(P), rws,
+                                 Box(np.zeros(m), np.full(m, req.tension_bound)),
+                                 method="tension-space")
+    assert np.asarray(res.feasible).all()
+
+
+def test_no_proof_is_an_error_not_a_bound() -> None:
+    robot = _point_mass()
+    region = ([-0.4, -0.3, 1.0], [0.4, 0.3, 1.6])
+    # one box only: certify cannot bisect, nothing is proved up to max_tension
+    with pytest.raises(NumericalError, match="no certified bound"):
+        sizing.certified_winch_requirements(
+            robot, region, accelerations=Box(-np.ones(3), np.ones(3)), max_boxes=1,
+            max_tension=200.0, per_cable=False)
+
+
+def test_certified_requirements_bad_input() -> None:
+    robot = _point_mass()
+    region = ([-0.4, -0.3, 1.0], [0.4, 0.3, 1.6])
+    acc = Box(-np.ones(3), np.ones(3))
+    for kw in ({"resolution": 0.0}, {"resolution": 0.5}, {"samples": 1},
+               {"samples": 2.5}, {"rws": acc}, {"orientation": 0.1}):
+        with pytest.raises(InvalidInputError):
+            sizing.certified_winch_requirements(robot, region, accelerations=acc, **kw)
+    with pytest.raises(InvalidInputError, match="region"):
+        sizing.certified_winch_requirements(robot, ([0, 0, 1], [1, 1]), accelerations=acc)
+    with pytest.raises(InvalidInputError, match="region"):
+        sizing.certified_winch_requirements(robot, ([0, 0, 1], [1, -1, 2]), accelerations=acc)
+    with pytest.raises(InvalidInputError, match="range"):
+        sizing.certified_winch_requirements(load_robot("kntu-planar"), ([-0.1, -0.1], [0.1, 0.1]),
+                                            rws=Box(-np.ones(3), np.ones(3)),
+                                            orientation=(0.0, 0.1))
+
+
+# --------------------------------------------------------------------------------------
+# Polytope enclosures of balls (the 6-D proofs need vertices)
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("count", [32, 64])
+def test_fibonacci_inradius_bounds(count: int) -> None:
+    from scipy.spatial import ConvexHull
+
+    from polycdpr.sizing_certified import _FIB_INRADIUS, fibonacci_sphere
+
+    F = fibonacci_sphere(count)
+    qhull = float((-ConvexHull(F).equations[:, 3]).min())
+    H = VPolytope(F).to_h()
+    A, b = np.asarray(H.A), np.asarray(H.b)
+    cdd = float((b / np.linalg.norm(A, axis=1)).min())
+    assert _FIB_INRADIUS[count] <= min(qhull, cdd)
+    assert qhull == pytest.approx(cdd, rel=1e-9)
+    assert _FIB_INRADIUS[count] >= qhull - 1e-4  # a tight bound, not an arbitrary one
+
+
+@pytest.mark.parametrize("case", ["ball6", "linear-ball", "two-balls", "ellipsoid2"])
+def test_polytope_enclosure_contains_the_set(case: str) -> None:
+    from polycdpr.sets import Ball, CartesianProduct, Ellipsoid
+    from polycdpr.sizing_certified import polytope_enclosure
+
+    rng = np.random.default_rng(6)
+    S: Any = {
+        "ball6": Ball(rng.normal(size=6), 2.0),
+        "linear-ball": CartesianProduct(Ball.origin(3, 2.0), Ball.origin(3, 0.0)),
+        "two-balls": CartesianProduct(Ball.origin(3, 2.0), Ball.origin(3, 0.5)),
+        "ellipsoid2": Ellipsoid(rng.normal(size=6), rng.normal(size=(6, 2))),
+    }[case]
+    E, how = polytope_enclosure(S)
+    assert how
+    D = rng.normal(size=(4000, 6))
+    hE, hS = np.asarray(E.support(D)), np.asarray(S.support(D))
+    # support functions: E contains S iff h_E >= h_S in every direction
+    assert (hE >= hS - 1e-12 * np.abs(hS).max()).all()
+    # and not much larger: the enclosures' stated overestimates
+    worst = {"ball6": np.sqrt(6.0), "linear-ball": 1.0 / 0.9423, "two-balls": np.sqrt(3.0),
+             "ellipsoid2": 1.0 / 0.9987}[case]
+    c = hS + np.asarray(S.support(-D))  # widths along D
+    wE = hE + np.asarray(E.support(-D))
+    assert (wE <= worst * c * (1 + 1e-6) + 1e-12).all()
+    V = np.asarray(E.to_v().vertices) if not hasattr(E, "generators") else None
+    assert V is None or V.shape[0] <= 64
