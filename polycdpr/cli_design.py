@@ -2,8 +2,10 @@
 
 ::
 
-    polycdpr size ROBOT --grid ... --rts ... (--rws ... | --accel ...) [--payload KG[@x,y,z]]
-                                      peak winch speed, tension and power per cable
+    polycdpr size ROBOT (--grid ... | --region lo:hi,...) --rts ... (--rws ... | --accel ...)
+                  [--payload KG[@x,y,z]]
+                                      peak winch speed, tension and power per cable (over
+                                      a grid, or certified over every pose of a region)
     polycdpr certify ROBOT --region lo:hi,lo:hi[,lo:hi] [--rts ...] [--wrench --rws ...]
                        [--min-width W] [--plot F] [--out F.npz]
                                       prove boxes of positions feasible / infeasible
@@ -69,15 +71,22 @@ def parse_payload(text: str, dp: int, name: str = "--payload") -> tuple[float, A
 
 def _add_size(sub: Any) -> None:
     p = sub.add_parser(
-        "size", help="winch requirements (speed, tension, power per cable) over a grid",
+        "size", help="winch requirements (speed, tension, power per cable) over a grid "
+        "or a certified region",
         description="Per cable, the peak cable speed the required twist set asks for over the "
         "grid, the smallest upper tension limit with which every pose is wrench feasible "
         "(--rws, static) or dynamically feasible (--accel, with the twists of --rts), and a "
-        "conservative peak power (speed x tension).",
+        "conservative peak power (speed x tension). With --region instead of --grid the "
+        "limits are proved for every pose of the box (certify), bracketed by the "
+        "requirement on a grid of it.",
     )
     p.add_argument("robot", metavar="ROBOT", help="bundled robot name or robot file")
-    p.add_argument("--grid", required=True,
-                   help="'NXxNY[xNZ]' cells over the workspace bounds or lo:hi:n per axis (m)")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--grid",
+                       help="'NXxNY[xNZ]' cells over the workspace bounds or lo:hi:n per axis (m)")
+    where.add_argument("--region", metavar="LO:HI,...",
+                       help="certified sizing over this box of positions, one lo:hi per "
+                       "coordinate (m)")
     p.add_argument("--orientation", help="constant orientation: theta (1R2T) or "
                    "roll,pitch,yaw (3R3T), rad")
     p.add_argument("--rts", metavar="SET",
@@ -94,6 +103,15 @@ def _add_size(sub: Any) -> None:
     p.add_argument("--no-gravity", action="store_true", help="leave out the platform's weight")
     p.add_argument("--uniform-only", action="store_true",
                    help="only the uniform tension limit (no per-cable bisections)")
+    p.add_argument("--min-width", type=float, metavar="W",
+                   help="with --region: smallest box side certify bisects (m); default 1/128 "
+                   "of the region")
+    p.add_argument("--max-boxes", type=int, metavar="K",
+                   help="with --region: largest number of boxes of one certify run "
+                   "(default 5000)")
+    p.add_argument("--resolution", type=float, metavar="R",
+                   help="relative resolution of the tension bisections (default 1e-4 on a "
+                   "grid, 0.01 on a region)")
     p.add_argument("--tol", type=tol_argument, default=None,
                    help="relative tolerance (default: policy)")
     p.set_defaults(func=_cmd_size)
@@ -128,14 +146,33 @@ def _cmd_size(args: argparse.Namespace, out: TextIO) -> int:
         accel = checked_set(
             parse_grouped_set(args.accel, *groups, "--accel", ("m/s²", "rad/s²")),
             "--accel", args.accel, bounded=True)
-    bounds = r.workspace_bounds if r.workspace_bounds is not None else grid_bounds(r, args.grid)
-    axes = parse_grid(args.grid, r.dp, bounds, "--grid")
-    spec = np.array([[a[0], a[-1], a.size] for a in axes])
-    poses = workspace.grid(spec, orientation=orientation_argument(r, args.orientation))
-    res = sizing.winch_requirements(
-        r, poses, rts=rts, rws=rws, accelerations=accel,
-        lower=args.lower, gravity=gravity, per_cable=not args.uniform_only, tol=args.tol,
-    )
+    if args.region is None:
+        for opt, value in (("--min-width", args.min_width), ("--max-boxes", args.max_boxes)):
+            if value is not None:
+                raise CommandError(f"{opt} belongs to certified sizing: give --region")
+        bounds = r.workspace_bounds if r.workspace_bounds is not None else \
+            grid_bounds(r, args.grid)
+        axes = parse_grid(args.grid, r.dp, bounds, "--grid")
+        spec = np.array([[a[0], a[-1], a.size] for a in axes])
+        poses = workspace.grid(spec, orientation=orientation_argument(r, args.orientation))
+        res: Any = sizing.winch_requirements(
+            r, poses, rts=rts, rws=rws, accelerations=accel,
+            lower=args.lower, gravity=gravity, per_cable=not args.uniform_only, tol=args.tol,
+            resolution=1e-4 if args.resolution is None else args.resolution,
+        )
+    else:
+        if args.min_width is not None and not args.min_width > 0:
+            raise CommandError(f"--min-width must be positive, got {args.min_width:g}")
+        max_boxes = 5_000 if args.max_boxes is None else args.max_boxes
+        if max_boxes < 1:
+            raise CommandError(f"--max-boxes must be a positive integer, got {max_boxes}")
+        res = sizing.certified_winch_requirements(
+            r, _region(args.region, r.dp), rts=rts, rws=rws, accelerations=accel,
+            lower=args.lower, gravity=gravity, orientation=orientation_argument(
+                r, args.orientation), per_cable=not args.uniform_only,
+            resolution=0.01 if args.resolution is None else args.resolution,
+            min_width=args.min_width, max_boxes=max_boxes, tol=args.tol,
+        )
     out.write(f"{res}\n")
     return 0
 

@@ -558,7 +558,7 @@ def certified_winch_requirements(
     resolution: float = 0.01,
     samples: int = 5,
     min_width: float | None = None,
-    max_boxes: int = 20_000,
+    max_boxes: int = 5_000,
     max_tension: float | None = None,
     speed_gap: float = 0.01,
     tol: float | None = None,

@@ -61,6 +61,40 @@ def test_size_errors_name_the_option(capsys: pytest.CaptureFixture[str]) -> None
     assert status == 2 and "--rws" in err and "--accel" in err
 
 
+def test_size_region_prints_the_certified_table(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["size", "paper-planar", "--region", "1.2:2.2,0.8:1.4", "--rts", "1", "--rws", "5",
+            "--no-gravity", "--lower", "0", "--uniform-only", "--min-width", "0.02",
+            "--resolution", "0.05"]
+    status, out, err = _run(argv, capsys)
+    assert status == 0, err
+    r = load_robot("paper-planar")
+    expected = sizing.certified_winch_requirements(
+        r, ([1.2, 0.8], [2.2, 1.4]), rts=Box([-1.0, -1.0], [1.0, 1.0]),
+        rws=Box([-5.0, -5.0], [5.0, 5.0]), lower=0.0, gravity=False, per_cable=False,
+        min_width=0.02, resolution=0.05, max_boxes=5000)
+    assert out.strip() == str(expected).strip()
+    assert "certified winch requirements" in out and "speed bound" in out
+    # the certified bound is at least the grid requirement of the same region
+    status, grid_out, err = _run(["size", "paper-planar", "--grid", "1.2:2.2:5,0.8:1.4:5",
+                                  "--rts", "1", "--rws", "5", "--no-gravity", "--lower", "0",
+                                  "--uniform-only"], capsys)
+    assert status == 0, err
+    line = next(x for x in grid_out.splitlines() if x.startswith("uniform upper tension"))
+    assert float(line.split(":")[1].split("N")[0]) <= expected.tension_bound
+
+
+def test_size_region_errors(capsys: pytest.CaptureFixture[str]) -> None:
+    base = ["size", "paper-planar", "--rts", "1", "--rws", "5", "--no-gravity", "--lower", "0"]
+    status, _, err = _run([*base, "--grid", "3x3", "--region", "1:2,1:2"], capsys)
+    assert status == 2 and "--region" in err
+    status, _, err = _run([*base, "--grid", "3x3", "--min-width", "0.1"], capsys)
+    assert status == 2 and "--min-width" in err and "--region" in err
+    status, _, err = _run([*base, "--region", "1:2"], capsys)
+    assert status == 2 and "--region" in err
+    status, _, err = _run([*base, "--region", "1:2,1:1.5", "--max-boxes", "0"], capsys)
+    assert status == 2 and "--max-boxes" in err
+
+
 @pytest.mark.parametrize(
     ("text", "mass", "where"),
     [("12.5", 12.5, None), ("100@0,0,-0.5", 100.0, [0.0, 0.0, -0.5])],
