@@ -2,19 +2,21 @@
 
 Usage::
 
-    python examples/size_cogiro.py --out sizing
+    python examples/size_cogiro.py --out sizing [--certify]
 
-Specification (boxes, per axis, in the base frame): platform speed up to 1 m/s
-and acceleration up to 2 m/s² along each of x, y, z, no rotation (angular
-velocity and acceleration zero); a 100 kg payload.  Platform dynamics: CASPR's
-published CoGiRo model (91.058 kg, centre of mass (-0.034, -0.013, 0.264) m,
-inertia about it, see ``polycdpr/robot/data/cogiro.toml``).  Assumption: the
-payload is a point mass at the platform origin.
+Specification (balls: in any direction, base frame): platform speed up to
+1 m/s and acceleration up to 2 m/s², no rotation (angular velocity and
+acceleration zero); a 100 kg payload.  Platform dynamics: CASPR's published
+CoGiRo model (91.058 kg, centre of mass (-0.034, -0.013, 0.264) m, inertia
+about it, see ``polycdpr/robot/data/cogiro.toml``).  Assumption: the payload is
+a point mass at the platform origin.
 
 Prints the per-cable winch requirements (peak cable speed, smallest upper
-tension limit, conservative peak power) over a region of the workspace, and
-writes ``cogiro-dfw.png``: the dynamic feasible workspace at z = 2 m against
-the static one, both with CoGiRo's tension limits (100 N to 5000 N).
+tension limit, conservative peak power) over a grid of a region of the
+workspace, and writes ``cogiro-dfw.png``: the dynamic feasible workspace at
+z = 2 m against the static one, both with CoGiRo's tension limits (100 N to
+5000 N).  With ``--certify`` it also prints the certified table over a small
+box (bounds proved for every pose of it; a few minutes).
 """
 
 from __future__ import annotations
@@ -31,24 +33,29 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from polycdpr import Box, dynamics, load_robot, sizing, workspace
+from polycdpr.sets import Ball, CartesianProduct
 
-SPEED = 1.0  # m/s per axis
-ACCEL = 2.0  # m/s² per axis
+SPEED = 1.0  # m/s, any direction
+ACCEL = 2.0  # m/s², any direction
 PAYLOAD = 100.0  # kg
+#: the box of positions of the certified sizing (m)
+CERTIFIED_REGION = ([-0.5, -0.5, 1.5], [0.5, 0.5, 2.0])
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=".", help="folder for cogiro-dfw.png")
     parser.add_argument("--grid", type=int, default=121, help="points along x of the slice")
+    parser.add_argument("--certify", action="store_true",
+                        help="also the certified sizing of a small box (a few minutes)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
     robot = dynamics.with_payload(load_robot("cogiro"), PAYLOAD)
-    zero = np.zeros(3)
-    rts = Box(np.r_[-SPEED * np.ones(3), zero], np.r_[SPEED * np.ones(3), zero])
-    acc = Box(np.r_[-ACCEL * np.ones(3), zero], np.r_[ACCEL * np.ones(3), zero])
+    # |v| <= 1 m/s and |a| <= 2 m/s² in every direction, ω = α = 0
+    rts = CartesianProduct(Ball.origin(3, SPEED), Ball.origin(3, 0.0))
+    acc = CartesianProduct(Ball.origin(3, ACCEL), Ball.origin(3, 0.0))
     print(robot)
     print()
 
@@ -57,6 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     req = sizing.winch_requirements(robot, region, rts=rts, accelerations=acc)
     print(req)
     print()
+    if args.certify:
+        cert = sizing.certified_winch_requirements(robot, CERTIFIED_REGION, rts=rts,
+                                                   accelerations=acc)
+        print(cert)
+        print()
 
     # the dynamic feasible workspace against the static one, slice z = 2 m
     nx = int(args.grid)
@@ -87,8 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"CoGiRo + {PAYLOAD:g} kg, z = 2 m: |v_i| <= {SPEED:g} m/s, "
-                 f"|a_i| <= {ACCEL:g} m/s²", fontsize=9)
+    ax.set_title(f"CoGiRo + {PAYLOAD:g} kg, z = 2 m: |v| <= {SPEED:g} m/s, "
+                 f"|a| <= {ACCEL:g} m/s² in any direction", fontsize=9)
     fig.tight_layout()
     path = out / "cogiro-dfw.png"
     fig.savefig(path, dpi=110)
