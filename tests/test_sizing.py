@@ -118,3 +118,31 @@ def test_bad_input() -> None:
     with pytest.raises(InvalidInputError, match="max_tension"):
         sizing.winch_requirements(robot, np.array([[0.0, 0.0, 7.0]]), accelerations=ACC,
                                   max_tension=1e5)
+
+
+def test_ball_sets_peak_speed_closed_form_and_limits_sandwiched() -> None:
+    from polycdpr.sets import Ball, CartesianProduct
+
+    robot = dynamics.with_payload(load_robot("cogiro"), 100.0)
+    P = _poses(25)
+    J = np.asarray(robot.jacobian(P))
+    # a full ball of twists: MRCV_i = r ||J_i|| (the support of a ball)
+    req = sizing.winch_requirements(robot, P, rts=Ball.origin(6, 0.8), per_cable=False)
+    assert req.peak_speed is not None
+    np.testing.assert_allclose(req.peak_speed, 0.8 * np.linalg.norm(J, axis=2).max(axis=0),
+                               rtol=1e-13)
+    # |v| <= 1 m/s in any direction, no rotation: r ||u_i|| = 1 for every cable
+    lin = CartesianProduct(Ball.origin(3, 1.0), Ball.origin(3, 0.0))
+    acc = CartesianProduct(Ball.origin(3, 2.0), Ball.origin(3, 0.0))
+    ball = sizing.winch_requirements(robot, P, rts=lin, accelerations=acc, per_cable=False)
+    assert ball.peak_speed is not None and ball.exact
+    np.testing.assert_allclose(ball.peak_speed, 1.0, rtol=1e-13)
+    # the acceleration ball lies between its inscribed and its enclosing cube
+    z = np.zeros(3)
+    h = 2.0 / np.sqrt(3.0)
+    inner = Box(np.r_[-h * np.ones(3), z], np.r_[h * np.ones(3), z])
+    outer = Box(np.r_[-2.0 * np.ones(3), z], np.r_[2.0 * np.ones(3), z])
+    t_in = sizing.winch_requirements(robot, P, accelerations=inner, per_cable=False).tension_limit
+    t_out = sizing.winch_requirements(robot, P, accelerations=outer, per_cable=False).tension_limit
+    assert t_in * (1 - 2e-4) <= ball.tension_limit <= t_out * (1 + 2e-4)
+    assert t_in < t_out

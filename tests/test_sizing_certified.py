@@ -12,7 +12,17 @@ from typing import Any
 import numpy as np
 import pytest
 
-from polycdpr import Box, CableRobot, VPolytope, Zonotope, dynamics, load_robot, sizing, twist, wrench
+from polycdpr import (
+    Box,
+    CableRobot,
+    VPolytope,
+    Zonotope,
+    dynamics,
+    load_robot,
+    sizing,
+    twist,
+    wrench,
+)
 from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
 from polycdpr.robot.rotations import rotation_from_rpy
 
@@ -150,10 +160,11 @@ def test_point_mass_certified_limit_against_brute_force() -> None:
     # brute force: for a point mass the required set is m (A - g) exactly, the LP value is
     # convex in the wrench, so its maximum over the acceleration box is at a vertex
     rng = np.random.default_rng(3)
-    corners = np.array(np.meshgrid(*[[a, b] for a, b in zip(lo, hi)])).reshape(3, -1).T
+    corners = np.array(np.meshgrid(*[[a, b] for a, b in zip(lo, hi, strict=True)]))
+    corners = corners.reshape(3, -1).T
     P = np.vstack([corners, lo + (hi - lo) * rng.random((200, 3))])
     V = np.array(np.meshgrid(*[[-1.5, 1.5]] * 3)).reshape(3, -1).T
-    need = _lp_limit(robot.wrench_matrix(P), 10.0 * (V + [0.0, 0.0, G]), req.lower)
+    need = _lp_limit(robot.wrench_matrix(P), 10.0 * (V + np.array([0.0, 0.0, G])), req.lower)
     assert need <= req.tension_bound
     # the bracket is tight: within 10 % at this min_width (the sampled lower end is
     # winch_requirements on the 5 x 5 x 5 grid, tested against LPs in test_sizing.py)
