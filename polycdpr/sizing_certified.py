@@ -318,7 +318,7 @@ def polytope_enclosure(S: ConvexSet) -> tuple[ConvexSet, str]:
     -------
     (set, description)
         The enclosure (``S`` itself when none was needed) and a sentence saying how it
-        was made ("" when ``S`` was kept).
+        was made ("" when the result is ``S`` itself, or equals it).
 
     Algorithm
     ---------
@@ -346,7 +346,7 @@ def polytope_enclosure(S: ConvexSet) -> tuple[ConvexSet, str]:
         if L.shape[1]:
             terms.append(L)
     if not terms:
-        return Zonotope(c, np.zeros((n, 0))), "a point"
+        return Zonotope(c, np.zeros((n, 0))), ""
     # the cheapest enclosure of each term first: 2 vertices per column of a cube
     cost = [2 ** L.shape[1] for L in terms]
     gens: list[Array] = []
@@ -368,7 +368,8 @@ def polytope_enclosure(S: ConvexSet) -> tuple[ConvexSet, str]:
             parts.append(P @ L.T)
             words.append(f"a {P.shape[0]}-vertex polytope")
     G = np.hstack(gens) if gens else np.zeros((n, 0))
-    how = "ellipsoidal terms enclosed by " + ", ".join(words)
+    exact = all(L.shape[1] == 1 for L in terms)  # segments: the zonotope is the set
+    how = "" if exact else "ellipsoidal terms enclosed by " + ", ".join(words)
     if not parts:
         return Zonotope(c, G), how
     g = G.shape[1]
@@ -706,7 +707,8 @@ def certified_winch_requirements(
                                orientation=ori, min_width=min_width, max_boxes=max_boxes,
                                tol=tol)
         status = np.asarray(cw.status)
-        if (status == "infeasible").any() and (hi == hi[0]).all():
+        # an infeasible box refutes the limit only for the set itself, not an enclosure
+        if (status == "infeasible").any() and (hi == hi[0]).all() and not enclosure:
             refuted.append(float(hi[0]))
         return bool(not cw.truncated and (status == "feasible").all()), cw
 
@@ -722,7 +724,7 @@ def certified_winch_requirements(
             break
         if t >= t_max:
             st = np.asarray(cw.status)
-            if (st == "infeasible").any():
+            if (st == "infeasible").any() and not enclosure:
                 raise InvalidInputError(
                     f"region: certify proved some of its poses infeasible with every upper "
                     f"tension limit up to max_tension = {t_max:.6g} N")
