@@ -17,6 +17,7 @@ Both re-exported by :mod:`polycdpr.sizing`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -563,6 +564,7 @@ def certified_winch_requirements(
     max_tension: float | None = None,
     speed_gap: float = 0.01,
     tol: float | None = None,
+    progress: Callable[[str, float, bool], Any] | None = None,
 ) -> CertifiedWinchRequirements:
     """Tension, speed and power bounds proved at every pose of a box of positions.
 
@@ -594,6 +596,9 @@ def certified_winch_requirements(
     speed_gap : float
         The ``gap`` of :func:`certified_peak_speed`.
     tol : float, optional
+    progress : callable, optional
+        ``progress(what, limit, proved)`` after each certify run: ``what`` is
+        ``"uniform"`` or ``"cable i"`` (1-based), ``limit`` the upper limit tried (N).
 
     Returns
     -------
@@ -657,6 +662,8 @@ def certified_winch_requirements(
         raise InvalidInputError(f"resolution must be in (0, 0.1], got {res_v!r}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
         raise InvalidInputError(f"samples must be an integer >= 2, got {samples!r}")
+    if progress is not None and not callable(progress):
+        raise InvalidInputError("progress must be callable or None")
     grav = check_flag("gravity", gravity)
     we = None if external is None else as_finite("external", external)
     if we is not None and we.shape != (n,):
@@ -699,7 +706,7 @@ def certified_winch_requirements(
     calls = 0
     refuted: list[float] = []
 
-    def certify(hi: Array) -> tuple[bool, Any]:
+    def certify(hi: Array, what: str = "uniform") -> tuple[bool, Any]:
         """Whether certify proves every box feasible with tensions in [lower, hi]."""
         nonlocal calls
         calls += 1
@@ -710,7 +717,10 @@ def certified_winch_requirements(
         # an infeasible box refutes the limit only for the set itself, not an enclosure
         if (status == "infeasible").any() and (hi == hi[0]).all() and not enclosure:
             refuted.append(float(hi[0]))
-        return bool(not cw.truncated and (status == "feasible").all()), cw
+        ok = bool(not cw.truncated and (status == "feasible").all())
+        if progress is not None:
+            progress(what, float(hi.max() if what == "uniform" else hi.min()), ok)
+        return ok, cw
 
     # the uniform limit: up geometrically from the sampled requirement, then bisect
     t_s = float(samp.tension_limit)
@@ -770,7 +780,7 @@ def certified_winch_requirements(
                 mid = 0.5 * (a + b)
                 hi = np.full(m, t_hi)
                 hi[i] = mid
-                if certify(hi)[0]:
+                if certify(hi, f"cable {i + 1}")[0]:
                     b = mid
                 else:
                     a = mid

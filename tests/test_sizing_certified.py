@@ -153,7 +153,15 @@ def _certified_point_mass(**kw: Any) -> tuple[CableRobot, Any, sizing.CertifiedW
 
 
 def test_point_mass_certified_limit_against_brute_force() -> None:
-    robot, (lo, hi), req = _certified_point_mass(per_cable=False)
+    runs: list[tuple[str, float, bool]] = []
+    robot, (lo, hi), req = _certified_point_mass(
+        per_cable=False, progress=lambda *a: runs.append(a))
+    # every certify run reported; the bound is the smallest limit proved, the largest
+    # unproved one lies below it
+    assert len(runs) == req.certify_calls >= 2
+    assert min(t for _, t, ok in runs if ok) == req.tension_bound
+    assert max(t for _, t, ok in runs if not ok) == req.tension_unproved < req.tension_bound
+    assert req.tension_bound - req.tension_unproved <= 0.02 * req.tension_bound
     assert req.kind == "dynamic" and req.exact and req.enclosure == ""
     assert (np.asarray(req.proof.status) == "feasible").all() and not req.proof.truncated
     assert req.tension_sampled <= req.tension_bound <= 1.1 * req.tension_sampled
