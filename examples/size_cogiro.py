@@ -65,8 +65,12 @@ def main(argv: list[str] | None = None) -> int:
     print(req)
     print()
     if args.certify:
+        def progress(what: str, limit: float, proved: bool) -> None:
+            print(f"  certify ({what}) at {limit:.6g} N: {'proved' if proved else 'not proved'}",
+                  flush=True)
+
         cert = sizing.certified_winch_requirements(robot, CERTIFIED_REGION, rts=rts,
-                                                   accelerations=acc)
+                                                   accelerations=acc, progress=progress)
         print(cert)
         print()
 
