@@ -301,3 +301,33 @@ def test_polytope_enclosure_contains_the_set(case: str) -> None:
     assert (wE <= worst * c * (1 + 1e-6) + 1e-12).all()
     V = np.asarray(E.to_v().vertices) if not hasattr(E, "generators") else None
     assert V is None or V.shape[0] <= 64
+
+
+@pytest.mark.slow
+def test_cogiro_ball_sets_certified_through_the_enclosure() -> None:
+    from scipy.optimize import linprog
+
+    from polycdpr.sets import Ball, CartesianProduct
+
+    robot = dynamics.with_payload(load_robot("cogiro"), 100.0)
+    lin = CartesianProduct(Ball.origin(3, 1.0), Ball.origin(3, 0.0))
+    acc = CartesianProduct(Ball.origin(3, 2.0), Ball.origin(3, 0.0))
+    lo, hi = np.array([-0.2, -0.2, 1.8]), np.array([0.2, 0.2, 2.0])
+    req = sizing.certified_winch_requirements(robot, (lo, hi), rts=lin, accelerations=acc,
+                                              per_cable=False, resolution=0.05,
+                                              max_boxes=2000)
+    assert "64-vertex" in req.enclosure
+    assert req.tension_sampled <= req.tension_bound <= 1.3 * req.tension_sampled
+    # oracle: at random poses and accelerations on the sphere |a| = 2, the LP
+    # W τ = M a - w_g has a solution with τ in [lower, bound] (scipy's HiGHS)
+    rng = np.random.default_rng(8)
+    P = lo + (hi - lo) * rng.random((20, 3))
+    a = rng.normal(size=(20, 3))
+    a = 2.0 * a / np.linalg.norm(a, axis=1, keepdims=True)
+    M = np.asarray(robot.mass_matrix(None))
+    wg = np.asarray(robot.gravity_wrench(None))
+    for W, ak in zip(robot.wrench_matrix(P), a, strict=True):
+        w = M @ np.r_[ak, 0.0, 0.0, 0.0] - wg
+        res = linprog(np.zeros(robot.m), A_eq=W, b_eq=w,
+                      bounds=[(float(x), req.tension_bound) for x in req.lower], method="highs")
+        assert res.status == 0, res.message
