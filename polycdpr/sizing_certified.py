@@ -12,7 +12,11 @@ box (one constant orientation), with proofs:
   wrench (or dynamically) feasible, bracketed from below by the sampled
   requirement, with the certified peak speeds and a conservative power bound.
 
-Both re-exported by :mod:`polycdpr.sizing`.
+Both re-exported by :mod:`polycdpr.sizing`.  :func:`polytope_enclosure` makes ball
+sets usable by the 6-D wrench proofs, which go through vertices.
+
+(About 800 lines, over the house limit of ~600, nearly half of them docstrings: the
+two certified sizings and the enclosure they need are one job, read together.)
 """
 
 from __future__ import annotations
