@@ -674,6 +674,19 @@ def certified_winch_requirements(
         raise InvalidInputError(f"external must have shape ({n},), got {we.shape}")
     ori = _single_orientation(robot, orientation)
 
+    # the speed bounds first (cheap): a twist set the interval bounds cannot read (a
+    # product of balls) is enclosed, and then only the grid's exact values are samples
+    speed = speed_s = None
+    if rts is not None:
+        from polycdpr.sets.vpolytope import VPolytope
+
+        readable = rts.as_zonotope() is not None or rts.as_ellipsoid() is not None or \
+            isinstance(rts, VPolytope)
+        sp = certified_peak_speed(robot, (lo_r, hi_r),
+                                  rts if readable else polytope_enclosure(rts)[0],
+                                  orientation=ori, gap=speed_gap)
+        speed = sp.bound
+
     # the lower ends, at the sample poses
     spec = np.column_stack([lo_r, hi_r, np.full(dp, int(samples))])
     grid = workspace.grid(spec, orientation=ori)
@@ -681,6 +694,9 @@ def certified_winch_requirements(
         robot, grid, rts=rts, rws=rws, accelerations=accelerations, twists=twists,
         lower=lower, gravity=grav, external=we, per_cable=False, resolution=1e-4,
         max_tension=max_tension, tol=tol)
+    if speed is not None:
+        assert samp.peak_speed is not None
+        speed_s = np.maximum(sp.sampled, samp.peak_speed) if readable else samp.peak_speed
     lo_t = samp.lower
     base = float(lo_t.max())
     lim = getattr(robot, "tension_limits", None)
@@ -790,13 +806,7 @@ def certified_winch_requirements(
                     a = mid
             cab[i] = b
 
-    speed = speed_s = power = None
-    if rts is not None:
-        sp = certified_peak_speed(robot, (lo_r, hi_r), rts, orientation=ori, gap=speed_gap)
-        speed = sp.bound
-        speed_s = sp.sampled if samp.peak_speed is None else np.maximum(sp.sampled,
-                                                                           samp.peak_speed)
-        power = speed * t_hi
+    power = None if speed is None else speed * t_hi
     return CertifiedWinchRequirements(
         float(t_hi), t_s, unproved, max(refuted) if refuted else None, cab, cab_s, speed,
         speed_s, power, lo_t, (lo_r, hi_r), int(np.asarray(grid.positions).shape[0]),

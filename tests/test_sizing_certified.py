@@ -331,3 +331,24 @@ def test_cogiro_ball_sets_certified_through_the_enclosure() -> None:
         res = linprog(np.zeros(robot.m), A_eq=W, b_eq=w,
                       bounds=[(float(x), req.tension_bound) for x in req.lower], method="highs")
         assert res.status == 0, res.message
+
+
+def test_speed_bound_of_a_product_of_balls() -> None:
+    from polycdpr.sets import Ball, CartesianProduct
+
+    robot = _point_mass()
+    lo, hi = np.array([-0.4, -0.3, 1.0]), np.array([0.4, 0.3, 1.6])
+    rts = CartesianProduct(Ball.origin(2, 1.0), Ball.origin(1, 0.5))  # |v_xy| <= 1, |v_z| <= .5
+    req = sizing.certified_winch_requirements(robot, (lo, hi), rts=rts, rws=Box(-np.ones(3),
+                                              np.ones(3)), per_cable=False, resolution=0.05,
+                                              min_width=0.05)
+    assert req.speed_bound is not None and req.speed_sampled is not None
+    rng = np.random.default_rng(9)
+    P = lo + (hi - lo) * rng.random((2000, 3))
+    v = np.asarray(twist.max_required_cable_velocity(robot.jacobian(P), rts))
+    assert (v <= req.speed_bound).all()
+    # the sampled values are the exact set's (the grid), below the true peak
+    grid = np.array(np.meshgrid(*[np.linspace(a, b, 5) for a, b in zip(lo, hi, strict=True)]))
+    vg = np.asarray(twist.max_required_cable_velocity(robot.jacobian(grid.reshape(3, -1).T),
+                                                      rts))
+    np.testing.assert_allclose(req.speed_sampled, vg.max(axis=0), rtol=1e-13)
