@@ -279,7 +279,7 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
     if args.plot:
         import matplotlib.pyplot as plt
 
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig, ax = plt.subplots(figsize=(6, 4.8), layout="constrained")
         cw.plot(ax)
         fig.savefig(args.plot, dpi=150, bbox_inches="tight")
         plt.close(fig)
