@@ -77,6 +77,7 @@ def test_capacity_metric_against_twist_capacity_and_bisection(method: str) -> No
 
 def test_capacity_metric_in_a_sweep_is_saved_and_described(tmp_path: Path) -> None:
     robot = load_robot("kntu-planar")
+    assert robot.workspace_bounds is not None and robot.velocity_limits is not None
     g = workspace.grid(robot.workspace_bounds, [9, 7], orientation=0.1)
     rts = Box([-0.5, -0.5, -0.3], [0.5, 0.5, 0.3])
     ws = workspace.sweep(robot, g, [workspace.twist_condition(rts, capacity=True),
@@ -102,7 +103,7 @@ def test_capacity_needs_a_polyhedral_acvs_and_a_flag() -> None:
         workspace.twist_condition(rts, capacity="yes")  # type: ignore[arg-type]
     cond = workspace.twist_condition(rts, Ball(np.zeros(3), 1.3), capacity=True)
     with pytest.raises(InvalidInputError, match="polyhedral acvs"):
-        cond.evaluate(robot, [[1.75, 1.0]], None)
+        cond.evaluate(robot, np.array([[1.75, 1.0]]), None)
 
 
 # --------------------------------------------------------------------------- the CLI
@@ -116,9 +117,10 @@ def test_workspace_capacity_cli_against_the_library(tmp_path: Path,
     assert status == 0, err
     ws = workspace.WorkspaceResult.load(out)
     robot = load_robot("paper-planar")
+    assert ws.positions is not None and robot.velocity_limits is not None
     J = robot.jacobian(ws.positions)
     acvs = Box(robot.velocity_limits[:, 0], robot.velocity_limits[:, 1])
-    expected = twist.twist_capacity(J, Box([-1.0, -1.0], [1.0, 1.0]), acvs)
+    expected = np.asarray(twist.twist_capacity(J, Box([-1.0, -1.0], [1.0, 1.0]), acvs))
     np.testing.assert_allclose(ws.metrics["capacity"], expected, rtol=1e-12)
     m = re.search(r"twist capacity: min (\S+), max (\S+) ", text)
     assert m, text
@@ -140,8 +142,9 @@ def test_workspace_capacity_cli_wrench_is_the_capacity_margin(
     robot = load_robot("paper-planar")
     g = workspace.grid([[a[0], a[-1], a.size] for a in _grid_axes(robot, 8, 6)])
     W = robot.wrench_matrix(g.positions)
+    assert robot.tension_limits is not None
     T = Box(robot.tension_limits[:, 0], robot.tension_limits[:, 1])
-    cap = wrench.capacity_margin(W, Box([-5.0, -5.0], [5.0, 5.0]), T)
+    cap = np.asarray(wrench.capacity_margin(W, Box([-5.0, -5.0], [5.0, 5.0]), T))
     m = re.search(r"wrench capacity margin: min (\S+), max (\S+) \(capacity margin", text)
     assert m, text
     assert float(m.group(1).rstrip(",")) == pytest.approx(cap.min(), rel=1e-6, abs=1e-9)
@@ -221,6 +224,7 @@ def test_show_result_prints_the_setting_and_the_summary(
     assert "orientation: 0.1 rad" in text
     assert "condition twist: method cable-space, RTS box [-0.5, 0.5]^2 x [-0.3, 0.3]" in text
     assert "condition wrench: method wrench-space, RWS box [-5, 5]^2 x [-1, 1]" in text
+    assert robot.velocity_limits is not None
     lo, hi = robot.velocity_limits[0]
     assert f"velocity limits: [{lo:g}, {hi:g}] m/s" in text
     from polycdpr import __version__

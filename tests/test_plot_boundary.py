@@ -64,8 +64,8 @@ def test_boundary_pieces_are_straight_not_a_staircase(lines: list[np.ndarray]) -
 def test_boundary_is_complete(paper_robot: Any, lines: list[np.ndarray]) -> None:
     # every sign change of the (oracle) margin between neighbouring samples of a grid has
     # a boundary point within a sample spacing plus the tracing grid's spacing
-    x = np.linspace(*WINDOW[0], 120)
-    y = np.linspace(*WINDOW[1], 90)
+    x = np.linspace(WINDOW[0][0], WINDOW[0][1], 120)
+    y = np.linspace(WINDOW[1][0], WINDOW[1][1], 90)
     X, Y = np.meshgrid(x, y)
     F = (LIMIT - _mrcv_oracle(paper_robot, np.column_stack([X.ravel(), Y.ravel()]))
          ).reshape(X.shape)
@@ -143,6 +143,7 @@ def test_planar_result_plot_draws_the_closed_form_boundary(paper_robot: Any) -> 
 
 def test_default_titles_name_the_orientation() -> None:
     robot = load_robot("cogiro")
+    assert robot.workspace_bounds is not None
     poses = workspace.grid(robot.workspace_bounds, count=[5, 4, 3])
     rts = Box([-0.5] * 3 + [-0.2] * 3, [0.5] * 3 + [0.2] * 3)
     ws = workspace.twist_feasible_workspace(robot, poses, rts, Box([-1.2] * 8, [1.2] * 8))

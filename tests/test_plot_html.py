@@ -19,6 +19,7 @@ from polycdpr.sets import Box
 @pytest.fixture(scope="module")
 def cogiro() -> tuple[Any, Any]:
     robot = load_robot("cogiro")
+    assert robot.workspace_bounds is not None
     poses = workspace.grid(robot.workspace_bounds, count=[9, 7, 6])
     rts = Box([-0.5] * 3 + [-0.2] * 3, [0.5] * 3 + [0.2] * 3)
     ws = workspace.twist_feasible_workspace(robot, poses, rts, Box([-1.2] * 8, [1.2] * 8))

@@ -162,6 +162,7 @@ def test_point_mass_certified_limit_against_brute_force() -> None:
     # unproved one lies below it
     assert len(runs) == req.certify_calls >= 2
     assert min(t for _, t, ok in runs if ok) == req.tension_bound
+    assert req.tension_unproved is not None
     assert max(t for _, t, ok in runs if not ok) == req.tension_unproved < req.tension_bound
     assert req.tension_bound - req.tension_unproved <= 0.02 * req.tension_bound
     assert req.kind == "dynamic" and req.exact and req.enclosure == ""
@@ -191,6 +192,7 @@ def test_point_mass_certified_limit_against_brute_force() -> None:
                                                                             np.ones(3))))
     assert (v <= req.speed_bound * (1 + 1e-12)).all()
     assert (req.speed_sampled <= req.speed_bound).all()
+    assert req.power_bound is not None
     np.testing.assert_allclose(req.power_bound, req.speed_bound * req.tension_bound, rtol=1e-15)
     assert "certified winch requirements" in str(req) and "cable" in req.table()
 

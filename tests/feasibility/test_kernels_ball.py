@@ -64,7 +64,7 @@ def _ball_sets(robot: CableRobot, rng: np.random.Generator) -> dict[str, Any]:
     L = np.eye(n)
     k = min(n, 3)
     L[:k, :k] = Q[:k, :k] @ np.diag(rng.uniform(0.5, 1.5, k))
-    out = {"ball": lambda s: Ball.origin(n, s),
+    out: dict[str, Any] = {"ball": lambda s: Ball.origin(n, s),
            "offset ball": lambda s: Ball(c * s, s),
            "ellipsoid": lambda s: Ellipsoid(c * s, L * s)}
     if nt < n:  # the CLI's ball:A,B: a speed bound times an angular-rate bound

@@ -163,7 +163,7 @@ def test_out_arrays_are_written_and_returned(counts: dict[str, int]) -> None:
     R = Ball.origin(6, 0.3)
     cond = workspace.twist_condition(R)
     ref = cond.evaluate(robot, P, orient)
-    out = {"feasible": np.zeros(N, dtype=bool), "margin": np.full(N, np.nan),
+    out: dict[str, np.ndarray] = {"feasible": np.zeros(N, dtype=bool), "margin": np.full(N, np.nan),
            "mrcv": np.full((N, robot.m), np.nan), "violations": np.ones((N, robot.m), bool)}
     res = cond.evaluate(robot, P, orient, out=out)
     assert res.margin is out["margin"] and res.feasible is out["feasible"]
@@ -173,7 +173,7 @@ def test_out_arrays_are_written_and_returned(counts: dict[str, int]) -> None:
     np.testing.assert_array_equal(out["mrcv"], ref.metrics["mrcv"])
     np.testing.assert_array_equal(out["violations"], ref.violations)
     # arrays of the wrong shape are not written: the result has its own
-    bad = {"margin": np.zeros(N - 1), "feasible": np.zeros(N, dtype=np.int8)}
+    bad: dict[str, np.ndarray] = {"margin": np.zeros(N - 1), "feasible": np.zeros(N, dtype=np.int8)}
     res = cond.evaluate(robot, P, orient, out=bad)
     assert not bad["margin"].any() and not bad["feasible"].any()
     np.testing.assert_array_equal(res.margin, ref.margin)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from polycdpr import load_robot, twist, workspace, wrench
+from polycdpr.feasibility import as_batch
 from polycdpr.interval import Interval
 from polycdpr.sets import Ball, Box, CartesianProduct
 
@@ -42,7 +43,7 @@ def test_reprs_of_large_results_are_short(big: dict[str, Any]) -> None:
     robot, P = big["robot"], big["P"]
     J, W = robot.jacobian(P), robot.wrench_matrix(P)
     acvs = Box([-2.0] * 8, [2.0] * 8)
-    b = twist.twist_feasible(J, big["rts"], acvs)
+    b = as_batch(twist.twist_feasible(J, big["rts"], acvs))
     text = _short(b)
     assert f"feasible={int(b.feasible.sum())}/3000" in text and "violations=(3000, 8)" in text
     assert f"margin=[{b.margin.min():.4g}, {b.margin.max():.4g}]" in text
@@ -131,6 +132,7 @@ def test_to_dataframe_columns(monkeypatch: pytest.MonkeyPatch, big: dict[str, An
     assert df.attrs["metadata"]["robot"]["name"] == "cogiro"
     # an orientation: one column for an angle, nine for a rotation matrix
     planar = load_robot("kntu-planar")
+    assert planar.workspace_bounds is not None
     wp = workspace.twist_feasible_workspace(
         planar, workspace.grid(planar.workspace_bounds, [4, 3], orientation=0.2),
         Box([-0.5, -0.5, -0.3], [0.5, 0.5, 0.3]))
@@ -156,6 +158,7 @@ def test_violation_text_counts_from_one() -> None:
     W = robot.wrench_matrix([1.75, 2.0])
     bad = wrench.wrench_feasible(W, Box([-500.0, -500.0], [500.0, 500.0]),
                                  Box([0.0] * 3, [100.0] * 3))
+    assert isinstance(bad.violations, tuple)
     facets = [v for v in bad.violations if v.limit == "facet"]
     assert facets and all(str(v).startswith(f"facet {v.constraint + 1} broken")
                           for v in facets)
