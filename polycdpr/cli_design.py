@@ -116,10 +116,14 @@ def _add_size(sub: Any) -> None:
                    "grid, 0.01 on a region)")
     p.add_argument("--tol", type=tol_argument, default=None,
                    help="relative tolerance (default: policy)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (it appears on a "
+                   "terminal once the search has run for a second)")
     p.set_defaults(func=_cmd_size)
 
 
 def _cmd_size(args: argparse.Namespace, out: TextIO) -> int:
+    import sys
+
     import numpy as np
 
     from polycdpr import dynamics, sizing, workspace
@@ -157,24 +161,55 @@ def _cmd_size(args: argparse.Namespace, out: TextIO) -> int:
         axes = parse_grid(args.grid, r.dp, bounds, "--grid")
         spec = np.array([[a[0], a[-1], a.size] for a in axes])
         poses = workspace.grid(spec, orientation=orientation_argument(r, args.orientation))
-        res: Any = sizing.winch_requirements(
-            r, poses, rts=rts, rws=rws, accelerations=accel,
-            lower=args.lower, gravity=gravity, per_cable=not args.uniform_only, tol=args.tol,
-            resolution=1e-4 if args.resolution is None else args.resolution,
-        )
+        bar = update = None
+        if not args.quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            bar = tqdm(total=1, unit="step", file=sys.stderr, leave=False, delay=1.0,
+                       desc="feasibility over all poses")
+
+            def update(done: int, total: int) -> None:
+                assert bar is not None
+                bar.total = total
+                bar.update(done - bar.n)
+        try:
+            res: Any = sizing.winch_requirements(
+                r, poses, rts=rts, rws=rws, accelerations=accel,
+                lower=args.lower, gravity=gravity, per_cable=not args.uniform_only,
+                tol=args.tol, resolution=1e-4 if args.resolution is None else args.resolution,
+                progress=update,
+            )
+        finally:
+            if bar is not None:
+                bar.close()
     else:
         if args.min_width is not None and not args.min_width > 0:
             raise CommandError(f"--min-width must be positive, got {args.min_width:g}")
         max_boxes = 5_000 if args.max_boxes is None else args.max_boxes
         if max_boxes < 1:
             raise CommandError(f"--max-boxes must be a positive integer, got {max_boxes}")
-        res = sizing.certified_winch_requirements(
-            r, _region(args.region, r.dp), rts=rts, rws=rws, accelerations=accel,
-            lower=args.lower, gravity=gravity, orientation=orientation_argument(
-                r, args.orientation), per_cable=not args.uniform_only,
-            resolution=0.01 if args.resolution is None else args.resolution,
-            min_width=args.min_width, max_boxes=max_boxes, tol=args.tol,
-        )
+        cbar: Any = None
+        runs = None
+        if not args.quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            # the number of certify runs is not known in advance: a counter
+            cbar = tqdm(unit="certify run", file=sys.stderr, leave=False, delay=1.0)
+
+            def runs(what: str, limit: float, proved: bool) -> None:
+                cbar.set_description(f"{what}: {limit:.6g} N {'proved' if proved else 'open'}")
+                cbar.update(1)
+        try:
+            res = sizing.certified_winch_requirements(
+                r, _region(args.region, r.dp), rts=rts, rws=rws, accelerations=accel,
+                lower=args.lower, gravity=gravity, orientation=orientation_argument(
+                    r, args.orientation), per_cable=not args.uniform_only,
+                resolution=0.01 if args.resolution is None else args.resolution,
+                min_width=args.min_width, max_boxes=max_boxes, tol=args.tol, progress=runs,
+            )
+        finally:
+            if cbar is not None:
+                cbar.close()
     out.write(f"{res}\n")
     return 0
 
@@ -246,6 +281,8 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
     if do_wrench:
         rws, tensions = wrench_sets(r, args)
         conditions.append(workspace.wrench_condition(rws, tensions, gravity=args.gravity))
+    if r.length_limits is not None:  # a robot file with length limits: as in check, workspace
+        conditions.append(workspace.length_condition(tol=args.tol))
     region = _region(args.region, r.dp)
     bar: Any = None
     progress = None
@@ -267,7 +304,8 @@ def _cmd_certify(args: argparse.Namespace, out: TextIO) -> int:
     finally:
         if bar is not None:
             bar.close()
-    tests = " and ".join(t for t, on in (("twist", do_twist), ("wrench", do_wrench)) if on)
+    tests = " and ".join(t for t, on in (("twist", do_twist), ("wrench", do_wrench),
+                                         ("cable length", r.length_limits is not None)) if on)
     out.write(f"certified {tests} feasibility of {r.name} over {args.region} "
               f"({len(cw.status)} boxes{', truncated at --max-boxes' if cw.truncated else ''})\n")
     for status in ("feasible", "infeasible", "undetermined"):

@@ -39,6 +39,7 @@ have certified answers in :mod:`polycdpr.sizing_certified`, re-exported here:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -255,6 +256,7 @@ def winch_requirements(
     resolution: float = 1e-4,
     max_tension: float | None = None,
     tol: float | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> WinchRequirements:
     """Per cable: peak speed, smallest upper tension limit and peak power over poses.
 
@@ -293,6 +295,9 @@ def winch_requirements(
         rating, verdicts would only rest on tolerances relative to huge tensions.
     tol : float, optional
         Tolerance of the feasibility verdicts.
+    progress : callable, optional
+        ``progress(done, total)`` after each feasibility evaluation over all poses
+        (``total`` is the expected number, revised upward when the search needs more).
 
     Returns
     -------
@@ -335,6 +340,8 @@ def winch_requirements(
         raise InvalidInputError(f"resolution must be in (0, 0.1], got {res_v!r}")
     if tol is not None:
         tolerance.rtol(tol)
+    if progress is not None and not callable(progress):
+        raise InvalidInputError("progress must be callable or None")
     grav = check_flag("gravity", gravity)
     if grav and getattr(robot, "mass", None) is None:
         raise InvalidInputError(
@@ -375,8 +382,18 @@ def winch_requirements(
                     dyn_twists if accelerations is not None else None, grav, we,
                     "wrench-space", tol)
 
+    # bisection steps to the resolution from a bracket [t, 2t], and one bracket
+    # step: the expected evaluations of each search (the bar's total)
+    steps = int(np.ceil(np.log2(1.0 / res_v))) + 2
+    count = [0, steps * (1 + (m if per_cable else 0))]
+
     def all_feasible(hi: Array) -> bool:
-        return bool(prob.evaluate(lo, np.maximum(hi, lo))[0].all())
+        ok = bool(prob.evaluate(lo, np.maximum(hi, lo))[0].all())
+        if progress is not None:
+            count[0] += 1
+            count[1] = max(count[1], count[0] + 1)
+            progress(count[0], count[1])
+        return ok
 
     base = float(lo.max())
     lim = getattr(robot, "tension_limits", None)
@@ -428,6 +445,8 @@ def winch_requirements(
             hi[i] = cab[i]
             cab_pose[i] = int(np.argmin(prob.evaluate(lo, np.maximum(hi, lo))[1]))
     power = None if peak is None else peak * t_star
+    if progress is not None:
+        progress(count[0], count[0])
     return WinchRequirements(
         peak, peak_pose, float(t_star), t_pose, cab, cab_pose, power, lo, P,
         "dynamic" if accelerations is not None else "static", prob.exact, how,

@@ -26,7 +26,7 @@ def test_size_prints_the_library_table(capsys: pytest.CaptureFixture[str]) -> No
     argv = ["size", "ipanema3", "--grid", "2x2x2", "--rts", "0.5,0.5", "--rws", "0",
             "--uniform-only"]
     status, out, err = _run(argv, capsys)
-    assert status == 0, err
+    assert status == 0 and err == "", err  # no bar off a terminal
     r = load_robot("ipanema3")
     bounds = r.frame_bounds  # no workspace_bounds: NXxNYxNZ cells over the exit points' frame
     # two cells per axis: poses at the cells' centres, a quarter in from each side

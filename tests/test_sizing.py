@@ -146,3 +146,23 @@ def test_ball_sets_peak_speed_closed_form_and_limits_sandwiched() -> None:
     t_out = sizing.winch_requirements(robot, P, accelerations=outer, per_cable=False).tension_limit
     assert t_in * (1 - 2e-4) <= ball.tension_limit <= t_out * (1 + 2e-4)
     assert t_in < t_out
+
+
+def test_winch_requirements_reports_progress() -> None:
+    robot = load_robot("cogiro")
+    P = np.array([[0.0, 0.0, 1.0], [2.0, 1.0, 2.0], [-1.0, 0.5, 3.0]])
+    calls: list[tuple[int, int]] = []
+    req = sizing.winch_requirements(robot, P, rws=Box(-np.ones(6), np.ones(6)),
+                                    per_cable=True, resolution=1e-2,
+                                    progress=lambda d, t: calls.append((d, t)))
+    done = [d for d, _ in calls]
+    # one call per evaluation over all poses, counted in order, never past the total,
+    # and a last call that closes the bar
+    assert done[:-1] == list(range(1, len(calls)))
+    assert all(d <= t for d, t in calls) and calls[-1][0] == calls[-1][1] == len(calls) - 1
+    quiet = sizing.winch_requirements(robot, P, rws=Box(-np.ones(6), np.ones(6)),
+                                      per_cable=True, resolution=1e-2)
+    assert quiet.tension_limit == req.tension_limit  # the callback changes nothing
+    with pytest.raises(InvalidInputError, match="progress"):
+        sizing.winch_requirements(robot, P, rws=Box(-np.ones(6), np.ones(6)),
+                                  progress="yes")  # type: ignore[arg-type]

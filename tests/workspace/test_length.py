@@ -407,3 +407,20 @@ def test_workspace_plot_with_lengths(planar_file: str, tmp_path: object,
     assert status == 0, out
     assert png.stat().st_size > 10_000
     assert "twist feasible:" in out and "wrench feasible:" in out and "length feasible:" in out
+
+
+def test_certify_command_takes_the_robot_files_length_limits(
+        planar: CableRobot, planar_file: str, capsys: pytest.CaptureFixture[str]) -> None:
+    region = "0.1:3.4,0.1:2.4"
+    status, out = _run(["certify", planar_file, "--region", region, "--rts", "0.5",
+                        "--min-width", "0.05"], capsys)
+    assert status == 0 and "twist and cable length feasibility" in out
+    rts = Box([-0.5, -0.5], [0.5, 0.5])
+    expected = workspace.certify(planar, (REGION2[:, 0], REGION2[:, 1]),
+                                 [workspace.twist_condition(rts), workspace.length_condition()],
+                                 min_width=0.05)
+    without = workspace.certify(planar, (REGION2[:, 0], REGION2[:, 1]),
+                                [workspace.twist_condition(rts)], min_width=0.05)
+    # the lengths make a difference here, and the command is the library call with them
+    assert expected.fraction("feasible") < without.fraction("feasible")
+    assert f"feasible      {expected.fraction('feasible'):8.4%}" in out
