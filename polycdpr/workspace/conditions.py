@@ -574,6 +574,14 @@ class WrenchCondition:
         return {"wrench-space": "N and N·m (capacity margin)",
                 "tension-space": "N (tension margin)"}.get(self.method, "backend-defined")
 
+    def __repr__(self) -> str:
+        we = self.external_wrench
+        ext = "None" if we is None else (
+            f"per pose {we.shape}" if we.ndim == 2 else np.array2string(we, precision=4))
+        return (f"WrenchCondition(rws={self.rws!r}, tensions={self.tensions!r}, "
+                f"gravity={self.gravity}, external_wrench={ext}, method={self.method!r}, "
+                f"tol={self.tol!r}, name={self.name!r})")
+
     @property
     def n_poses(self) -> int | None:
         """The number of poses of a per-pose external wrench, else None."""

@@ -66,6 +66,14 @@ def test_reprs_of_large_results_are_short(big: dict[str, Any]) -> None:
     _short(cw)
 
 
+def test_a_condition_with_a_wrench_per_pose_has_a_short_repr() -> None:
+    rws = Box([-1.0] * 6, [1.0] * 6)
+    per_pose = _short(workspace.wrench_condition(rws, external_wrench=np.zeros((3000, 6))))
+    assert "external_wrench=per pose (3000, 6)" in per_pose
+    one = _short(workspace.wrench_condition(rws, external_wrench=[0.0, 0.0, -9.81, 0, 0, 0]))
+    assert "-9.81" in one and "gravity=False" in one
+
+
 def test_reprs_of_large_sets_are_short() -> None:
     box = Box(-np.arange(1.0, 301.0), np.ones(300))
     assert _short(box) == "Box(ambient_dim=300, lo in [-300, -1], hi in [1, 1])"
