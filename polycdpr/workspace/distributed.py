@@ -30,7 +30,8 @@ from polycdpr.errors import InvalidInputError
 from polycdpr.robot.protocol import Robot
 from polycdpr.workspace.conditions import Condition
 
-__all__ = ["run_chunks"]
+__all__ = ["TASK_POSES", "TASKS_PER_THREAD", "check_store_dtype", "read_store_arrays",
+           "run_chunks"]
 
 _DONE = "_done"
 _QUANT = "_quantified"
@@ -112,8 +113,35 @@ def _chunk_arrays(ctx: _Context, rows: slice) -> tuple[dict[str, NDArray[Any]], 
 
 
 # --- the zarr store ------------------------------------------------------------------------
+#
+# Layout (format 2): one array per result key.  Boolean arrays (verdicts, violation masks)
+# are bit-packed: row ``i`` of a ``(n_chunks, n_bytes)`` uint8 array is ``np.packbits`` of
+# chunk ``i``'s rows, unpacked with the chunk's row count.  Float arrays (margins,
+# metrics) are ``(n_out, ...)`` in the store's dtype (float64 or float32), integer ones
+# in the narrowest dtype that holds them; zarr chunks = sweep chunks, so every task
+# writes whole zarr chunks of its own.  ``attrs["polycdpr_sweep"]["layout"]`` says which.
 
-def _fingerprint(ctx: _Context, chunks: Sequence[slice]) -> str:
+_FORMAT = 2
+
+
+def check_store_dtype(store_dtype: Any, store: Any) -> np.dtype[Any]:
+    """``store_dtype`` as float64 or float32, or an error naming it."""
+    try:
+        dt = None if store_dtype is None or isinstance(store_dtype, bool) \
+            else np.dtype(store_dtype)
+    except TypeError:
+        dt = None
+    if dt not in (np.dtype(np.float64), np.dtype(np.float32)):
+        raise InvalidInputError(
+            f"store_dtype must be 'float64' or 'float32', got {store_dtype!r}")
+    if store is None and dt != np.dtype(np.float64):
+        raise InvalidInputError(
+            "store_dtype is the dtype of a store's margins: give store= too (results in "
+            "memory are float64)")
+    return dt
+
+
+def _fingerprint(ctx: _Context, chunks: Sequence[slice], store_dtype: np.dtype[Any]) -> str:
     """A digest of everything that decides a sweep's results, so that a store is
     resumed only by the sweep that wrote it."""
     from polycdpr.workspace.sweep import _metadata
@@ -135,8 +163,8 @@ def _fingerprint(ctx: _Context, chunks: Sequence[slice]) -> str:
     h.update(json.dumps(meta, sort_keys=True,
                         default=lambda o: o.tolist() if hasattr(o, "tolist") else repr(o)
                         ).encode())
-    h.update(json.dumps([ctx.K, ctx.for_all, ctx.reducing, ctx.scales,
-                         [(r.start, r.stop) for r in chunks]]).encode())
+    h.update(json.dumps([_FORMAT, store_dtype.name, ctx.K, ctx.for_all, ctx.reducing,
+                         ctx.scales, [(r.start, r.stop) for r in chunks]]).encode())
     g = ctx.ps.grid
     if ctx.ps.positions is None:
         for part in (*g.axes, g.shape, g.orientation, g.orientations):
@@ -157,64 +185,182 @@ def _fingerprint(ctx: _Context, chunks: Sequence[slice]) -> str:
     return h.hexdigest()
 
 
-def _open_store(store: Any, ctx: _Context, chunks: Sequence[slice]) -> tuple[str, set[int]]:
+def _chunk_rows(ctx: _Context, chunks: Sequence[slice]) -> int:
+    """Result rows of a full chunk (every chunk but the last is full)."""
+    first = chunks[0]
+    return max((first.stop - first.start) // (ctx.K if ctx.reducing else 1), 1)
+
+
+def _layout(ctx: _Context, arrays: dict[str, NDArray[Any]], store_dtype: np.dtype[Any]
+            ) -> dict[str, dict[str, Any]]:
+    """How each result array is stored: bits, or values in which dtype."""
+    layout = {}
+    for key, value in arrays.items():
+        kind, dt = "values", value.dtype
+        if value.dtype == np.bool_:
+            kind, dt = "bits", np.dtype(np.uint8)
+        elif value.dtype.kind == "f":
+            dt = store_dtype
+        elif key == f"{_QUANT}.orientation_index":
+            dt = np.min_scalar_type(max(ctx.K - 1, 0))
+        layout[key] = {"kind": kind, "dtype": dt.name, "read": value.dtype.name,
+                       "shape": list(value.shape[1:])}
+    return layout
+
+
+def _open_store(store: Any, ctx: _Context, chunks: Sequence[slice],
+                store_dtype: np.dtype[Any]) -> tuple[str, set[int]]:
     """Create (or reopen) the store's arrays; the indices of the chunks already done."""
     zarr = _require("zarr")
     if not isinstance(store, (str, os.PathLike)):
         raise InvalidInputError(f"store must be a path (str or os.PathLike), got {store!r}")
     path = os.fspath(store)
-    digest = _fingerprint(ctx, chunks)
+    digest = _fingerprint(ctx, chunks, store_dtype)
     root = zarr.open_group(path, mode="a")
     attrs = dict(root.attrs)
     if "polycdpr_sweep" in attrs:
         if attrs["polycdpr_sweep"].get("fingerprint") != digest:
             raise InvalidInputError(
                 f"store: {path!r} holds the results of another sweep (another robot, pose "
-                "set, conditions or chunk_size); give a new path or delete it"
+                "set, conditions, chunk_size or store_dtype); give a new path or delete it"
             )
         done = {int(k) for k in root[_DONE].array_keys()}
         return path, done
     # the layout: the arrays of a probe on the first position's poses
     first = chunks[0]
-    probe_rows = slice(first.start, min(first.start + ctx.K, first.stop))
-    arrays, _, _ = _chunk_arrays(ctx, probe_rows)
+    arrays, _, _ = _chunk_arrays(ctx, slice(first.start, min(first.start + ctx.K, first.stop)))
     n_out = chunks[-1].stop // ctx.K if ctx.reducing else chunks[-1].stop
-    length = max((first.stop - first.start) // (ctx.K if ctx.reducing else 1), 1)
-    for key, value in arrays.items():
-        # zarr chunks = sweep chunks: every task writes whole zarr chunks of its own
-        root.create_array(key, shape=(n_out, *value.shape[1:]), dtype=value.dtype,
-                          chunks=(length, *value.shape[1:]) if value.ndim > 1 else (length,),
-                          fill_value=0)
+    rows = _chunk_rows(ctx, chunks)
+    layout = _layout(ctx, arrays, store_dtype)
+    for key, spec in layout.items():
+        shape = tuple(spec["shape"])
+        if spec["kind"] == "bits":
+            n_bytes = max(-(-rows * int(np.prod(shape, dtype=np.int64)) // 8), 1)
+            root.create_array(key, shape=(len(chunks), n_bytes), dtype="uint8",
+                              chunks=(1, n_bytes), fill_value=0)
+        else:
+            root.create_array(key, shape=(n_out, *shape), dtype=spec["dtype"],
+                              chunks=(rows, *shape), fill_value=0)
     root.create_group(_DONE)
-    root.attrs["polycdpr_sweep"] = {"fingerprint": digest, "n_chunks": len(chunks),
-                                    "keys": sorted(arrays)}
+    root.attrs["polycdpr_sweep"] = {"format": _FORMAT, "fingerprint": digest,
+                                    "n_chunks": len(chunks), "chunk_rows": rows,
+                                    "n_out": n_out, "store_dtype": store_dtype.name,
+                                    "layout": layout}
     return path, set()
 
 
-def _write(path: str, i: int, orows: slice, arrays: dict[str, NDArray[Any]],
-           methods: list[str], has_violations: list[bool]) -> None:
+def _encode(key: str, value: NDArray[Any], spec: dict[str, Any]) -> NDArray[Any]:
+    """A chunk's rows as stored: packed bits, or values in the store's dtype."""
+    if spec["kind"] == "bits":
+        return np.packbits(value.reshape(-1))
+    dt = np.dtype(spec["dtype"])
+    if dt == value.dtype:
+        return value
+    if dt.kind == "f":
+        narrow = value.astype(dt)
+        lost = np.isinf(narrow) & np.isfinite(value)
+        if lost.any():
+            raise InvalidInputError(
+                f"store_dtype: {dt.name} cannot hold the value {value[lost].flat[0]:g} of "
+                f"{key!r} (it would become infinite); use store_dtype='float64'")
+        return narrow
+    return value.astype(dt)
+
+
+class _Writer:
+    """The open arrays of a store, for one task's chunks."""
+
+    def __init__(self, path: str) -> None:
+        root = _require("zarr").open_group(path, mode="r+")
+        self.layout: dict[str, dict[str, Any]] = root.attrs["polycdpr_sweep"]["layout"]
+        self.arrays = {key: root[key] for key in self.layout}
+        self.done = root[_DONE]
+
+    def write(self, i: int, orows: slice, arrays: dict[str, NDArray[Any]],
+              methods: list[str], has_violations: list[bool]) -> None:
+        for key, value in arrays.items():
+            spec = self.layout.get(key)
+            if spec is None or orows.stop <= orows.start:
+                continue
+            data = _encode(key, value, spec)
+            target = self.arrays[key]
+            if spec["kind"] == "bits":
+                row = np.zeros(target.shape[1], dtype=np.uint8)
+                row[:data.size] = data
+                target[i] = row
+            else:
+                target[orows] = data
+        # the marker last: a marked chunk has all its rows written.  A task of a stopped
+        # sweep that was still running may mark the chunk while a restart computes it
+        # again: the same rows, so either marker will do
+        self.done.create_array(str(i), shape=(0,), dtype="bool", overwrite=True,
+                               attributes={"methods": methods, "violations": has_violations})
+
+
+def read_store_arrays(path: str | os.PathLike[str]) -> dict[str, NDArray[Any]]:
+    """Every result array of a store, unpacked: verdicts and masks as bool, margins and
+    metrics as float64 (the float32 of a ``store_dtype="float32"`` store widened
+    exactly), the orientation index as int64.
+
+    Algorithm
+    ---------
+    ``np.unpackbits`` of each chunk's bytes with the chunk's bit count
+    (rows x columns), every chunk but the last being full, then the rows past the
+    last pose dropped; values read and cast back to the dtype they were computed in.
+    """
     zarr = _require("zarr")
-    root = zarr.open_group(path, mode="r+")
-    keys = set(root.attrs["polycdpr_sweep"]["keys"])
-    for key, value in arrays.items():
-        if key in keys and orows.stop > orows.start:
-            root[key][orows] = value
-    # the marker last: a marked chunk has all its rows written.  A task of a stopped
-    # sweep that was still running may mark the chunk while a restart computes it
-    # again: the same rows, so either marker will do
-    root[_DONE].create_array(str(i), shape=(0,), dtype="bool", overwrite=True, attributes={
-        "methods": methods, "violations": has_violations})
+    root = zarr.open_group(os.fspath(path), mode="r")
+    info = root.attrs.get("polycdpr_sweep")
+    if not info or info.get("format") != _FORMAT:
+        raise InvalidInputError(f"store: {os.fspath(path)!r} is not a polycdpr sweep store "
+                                f"(format {_FORMAT})")
+    rows, n_out = int(info["chunk_rows"]), int(info["n_out"])
+    arrays = {}
+    for key, spec in info["layout"].items():
+        shape = tuple(spec["shape"])
+        data = np.asarray(root[key][...])
+        if spec["kind"] == "bits":
+            width = int(np.prod(shape, dtype=np.int64))
+            bits = np.unpackbits(data, axis=1, count=rows * width)
+            arrays[key] = bits.reshape(-1, *shape)[:n_out].astype(bool)
+        else:
+            arrays[key] = data.astype(np.dtype(spec["read"]), copy=False)
+    return arrays
 
 
 # --- the tasks -------------------------------------------------------------------------------
 
-def _task(ctx: _Context, i: int, rows: slice, path: str | None) -> Any:
-    """Evaluate chunk ``i``; with a store, write it there and return only its methods."""
-    arrays, methods, has_v = _chunk_arrays(ctx, rows)
-    if path is None:
-        return i, arrays, methods, has_v
-    _write(path, i, _out_rows(ctx, rows), arrays, methods, has_v)
-    return i, None, methods, has_v
+#: poses a Dask task evaluates (several chunks of a sweep when its chunks are smaller),
+#: so that the scheduler's cost per task is small beside the task's work
+TASK_POSES = 1 << 20
+#: fewest tasks per worker thread, when there are chunks enough, to balance the load
+TASKS_PER_THREAD = 4
+
+
+def _blocks(todo: list[int], chunks: Sequence[slice], threads: int | None) -> list[list[int]]:
+    """The chunks to run, grouped into tasks of consecutive entries of ``todo``."""
+    if not todo:
+        return []
+    per = 1
+    if threads is not None:
+        size = max(chunks[todo[0]].stop - chunks[todo[0]].start, 1)
+        per = max(1, min(TASK_POSES // size, len(todo) // (TASKS_PER_THREAD * threads)))
+    return [todo[j:j + per] for j in range(0, len(todo), per)]
+
+
+def _task(ctx: _Context, block: list[tuple[int, slice]], path: str | None) -> list[Any]:
+    """Evaluate the chunks of ``block`` one after the other; with a store, write each
+    there as it is done and return only its methods (no arrays travel back)."""
+    writer = None if path is None else _Writer(path)
+    out = []
+    for i, rows in block:
+        arrays, methods, has_v = _chunk_arrays(ctx, rows)
+        if writer is None:
+            out.append((i, arrays, methods, has_v))
+            continue
+        writer.write(i, _out_rows(ctx, rows), arrays, methods, has_v)
+        out.append((i, None, methods, has_v))
+    return out
 
 
 def _gather(ctx: _Context, outs: dict[str, Any], reduced: tuple[Any, ...] | None,
@@ -248,7 +394,8 @@ def _client(scheduler: Any) -> tuple[Any, bool]:
 def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
                outs: dict[str, Any], scales: list[float], reduced: tuple[Any, ...] | None,
                chunks: list[slice], K: int, for_all: bool, *, scheduler: Any = None,
-               store: Any = None, update: Callable[[int, int], Any] | None = None) -> int:
+               store: Any = None, store_dtype: Any = "float64",
+               update: Callable[[int, int], Any] | None = None) -> int:
     """Evaluate the chunks of a sweep on Dask and/or through a zarr store.
 
     Fills ``outs`` and ``reduced`` as :func:`polycdpr.workspace.sweep` does locally.
@@ -262,8 +409,11 @@ def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
         or the address of a scheduler (a client is opened and closed here).
     store : None or path
         A zarr store (a directory) for the results, one marker per finished chunk.
+    store_dtype : "float64" or "float32"
+        The dtype of the store's margins and float metrics (verdicts and violation
+        masks are stored as bits whatever it is).
     update : callable, optional
-        ``update(done, total)`` after each chunk.
+        ``update(done, total)`` as the tasks finish (fed by Dask's completions).
 
     Returns
     -------
@@ -272,12 +422,16 @@ def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
 
     Algorithm
     ---------
-    One task per chunk without a marker: the pose generation, the conditions and the
-    quantifier of the local sweep on that chunk; with a store the task writes its
-    rows (whole zarr chunks, so that concurrent tasks never share one) and then its
-    marker.  The client reads the store at the end, or gathers the tasks' arrays
-    without one.  A store records a SHA-256 digest of the setting (robot, poses,
-    conditions, chunks) and refuses another sweep.
+    The chunks without a marker, grouped into tasks of consecutive chunks (about
+    :data:`TASK_POSES` poses each, at least :data:`TASKS_PER_THREAD` tasks per worker
+    thread when there are chunks enough), submitted at once.  A task runs the pose
+    generation, the conditions and the quantifier of the local sweep on each of its
+    chunks in turn (the memory of one chunk); with a store it writes each chunk's rows
+    (whole zarr chunks, so that concurrent tasks never share one: verdicts and masks
+    ``np.packbits``-ed, floats in ``store_dtype``) and then its marker, and returns
+    only the methods.  The client reads the store at the end, or gathers the tasks'
+    arrays without one.  A store records a SHA-256 digest of the setting (robot,
+    poses, conditions, chunks, dtype) and refuses another sweep.
 
     Examples
     --------
@@ -293,10 +447,11 @@ def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
     >>> bool((a.margin == b.margin).all())
     True
     """
+    dtype = check_store_dtype(store_dtype, store)
     ctx = _Context(robot, ps, list(conds), list(names), list(scales), int(K), bool(for_all),
                    reduced is not None)
     n_out = len(ps) // ctx.K
-    path, done = (None, set()) if store is None else _open_store(store, ctx, chunks)
+    path, done = (None, set()) if store is None else _open_store(store, ctx, chunks, dtype)
     todo = [i for i in range(len(chunks)) if i not in done]
     total = len(ps) * len(conds)
     lock = threading.Lock()
@@ -304,36 +459,43 @@ def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
     methods: dict[int, tuple[list[str], list[bool]]] = {}
     violations: dict[int, dict[str, Any]] = {}
 
-    def finish(result: Any) -> None:
-        i, arrays, meth, has_v = result
+    def finish(results: list[Any]) -> None:
         with lock:
-            methods[i] = (meth, has_v)
-            if arrays is not None:
-                orows = _out_rows(ctx, chunks[i])
-                _gather(ctx, outs, reduced, orows, arrays, n_out)
-                violations[i] = {name: arrays.get(f"{name}.violations") for name in names}
-            count[0] += (chunks[i].stop - chunks[i].start) * len(conds)
+            for i, arrays, meth, has_v in results:
+                methods[i] = (meth, has_v)
+                if arrays is not None:
+                    orows = _out_rows(ctx, chunks[i])
+                    _gather(ctx, outs, reduced, orows, arrays, n_out)
+                    violations[i] = {name: arrays.get(f"{name}.violations") for name in names}
+                count[0] += (chunks[i].stop - chunks[i].start) * len(conds)
             if update is not None:
                 update(count[0], total)
 
+    def work(block: list[int]) -> list[tuple[int, slice]]:
+        return [(i, chunks[i]) for i in block]
+
     if scheduler is None:
-        for i in todo:
-            finish(_task(ctx, i, chunks[i], path))
+        for block in _blocks(todo, chunks, None):
+            finish(_task(ctx, work(block), path))
     elif isinstance(scheduler, str) and scheduler == "threads":
         dask = _require("dask")
-        tasks = [dask.delayed(_task)(ctx, i, chunks[i], path) for i in todo]
+        shared = dask.delayed(ctx, pure=False)
+        tasks = [dask.delayed(_task, pure=False)(shared, work(block), path)
+                 for block in _blocks(todo, chunks, os.cpu_count() or 1)]
         for result in dask.compute(*tasks, scheduler="threads"):
             finish(result)
     else:
         client, own = _client(scheduler)
         distributed = _require("distributed")
         try:
+            blocks = _blocks(todo, chunks, max(sum(client.nthreads().values()), 1))
             shared = client.scatter(ctx, broadcast=True) if todo else None
-            futures = [client.submit(_task, shared, i, chunks[i], path, pure=False)
-                       for i in todo]
+            futures = [client.submit(_task, shared, work(block), path, pure=False)
+                       for block in blocks]
             try:
                 for fut in distributed.as_completed(futures):
                     finish(fut.result())
+                    fut.release()  # its results are in ``outs`` now
             except BaseException:
                 client.cancel(futures)
                 raise
@@ -356,11 +518,9 @@ def _read_store(ctx: _Context, path: str, outs: dict[str, Any],
                 reduced: tuple[Any, ...] | None, n_out: int, n_chunks: int,
                 methods: dict[int, tuple[list[str], list[bool]]]) -> None:
     zarr = _require("zarr")
-    root = zarr.open_group(path, mode="r")
-    keys = root.attrs["polycdpr_sweep"]["keys"]
-    arrays = {key: np.asarray(root[key][...]) for key in keys}
+    arrays = read_store_arrays(path)
     _gather(ctx, outs, reduced, slice(0, n_out), arrays, n_out)
-    marks = root[_DONE]
+    marks = zarr.open_group(path, mode="r")[_DONE]
     for i in range(n_chunks):
         if i not in methods:
             attrs = marks[str(i)].attrs

@@ -195,6 +195,7 @@ def sweep(
     for_some_orientation: bool = False,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """Evaluate conditions at every pose of a pose set: the feasible workspace.
 
@@ -230,8 +231,13 @@ def sweep(
     store : None or path
         A zarr store the results are written to chunk by chunk, with a marker per
         finished chunk: a sweep run again with the same store (and the same setting)
-        computes only the chunks without a marker.  See
-        :func:`polycdpr.workspace.distributed.run_chunks`.
+        computes only the chunks without a marker.  Verdicts and violation masks are
+        stored bit-packed; see :func:`polycdpr.workspace.distributed.run_chunks`.
+    store_dtype : "float64" or "float32"
+        With ``store``: the dtype of the stored margins and float metrics (float32
+        halves the store; they are read back widened to float64, within float32
+        rounding of the local sweep's).  The verdicts are stored apart, bit for bit
+        those of the local sweep, so the rounding never changes one.
 
     Returns
     -------
@@ -263,6 +269,9 @@ def sweep(
     ('twist+wrench', ['twist', 'wrench'])
     """
     chunk = _check_chunk_size(chunk_size)
+    from polycdpr.workspace.distributed import check_store_dtype
+
+    check_store_dtype(store_dtype, store)
     for_all = check_flag("for_all_orientations", for_all_orientations)
     for_some = check_flag("for_some_orientation", for_some_orientation)
     if for_all and for_some:
@@ -316,7 +325,8 @@ def sweep(
 
         try:
             run_chunks(robot, ps, conds, names, outs, scales, reduced, chunks, K, for_all,
-                       scheduler=scheduler, store=store, update=update)
+                       scheduler=scheduler, store=store, store_dtype=store_dtype,
+                       update=update)
         finally:
             if bar is not None:
                 bar.close()
