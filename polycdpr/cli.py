@@ -719,10 +719,9 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     if args.workers is not None:
         if args.workers < 1:
             raise CommandError(f"--workers must be a positive integer, got {args.workers}")
-        from polycdpr.workspace.distributed import _require
+        from polycdpr.workspace.distributed import local_cluster
 
-        cluster = _require("distributed").LocalCluster(
-            n_workers=args.workers, threads_per_worker=1, dashboard_address=":0")
+        cluster = local_cluster(args.workers, dashboard_address=":0")
         common["scheduler"] = cluster.scheduler_address
     elif args.scheduler is not None:
         common["scheduler"] = args.scheduler

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import numbers
 import os
 import threading
 from collections.abc import Callable, Sequence
@@ -30,8 +31,8 @@ from polycdpr.errors import InvalidInputError
 from polycdpr.robot.protocol import Robot
 from polycdpr.workspace.conditions import Condition
 
-__all__ = ["TASK_POSES", "TASKS_PER_THREAD", "check_store_dtype", "read_store_arrays",
-           "run_chunks"]
+__all__ = ["TASKS_PER_THREAD", "TASK_POSES", "WORKER_ENV", "WORKER_PRE_SPAWN_ENV",
+           "check_store_dtype", "local_cluster", "read_store_arrays", "run_chunks"]
 
 _DONE = "_done"
 _QUANT = "_quantified"
@@ -338,14 +339,20 @@ TASKS_PER_THREAD = 4
 
 
 def _blocks(todo: list[int], chunks: Sequence[slice], threads: int | None) -> list[list[int]]:
-    """The chunks to run, grouped into tasks of consecutive entries of ``todo``."""
+    """The chunks to run, grouped into tasks of consecutive entries of ``todo``: about
+    :data:`TASK_POSES` poses each, at least :data:`TASKS_PER_THREAD` per thread, their
+    count a multiple of the threads when it can be (no thread idle at the end), their
+    sizes within one chunk of each other."""
     if not todo:
         return []
-    per = 1
-    if threads is not None:
-        size = max(chunks[todo[0]].stop - chunks[todo[0]].start, 1)
-        per = max(1, min(TASK_POSES // size, len(todo) // (TASKS_PER_THREAD * threads)))
-    return [todo[j:j + per] for j in range(0, len(todo), per)]
+    if threads is None:
+        return [[i] for i in todo]
+    size = max(chunks[todo[0]].stop - chunks[todo[0]].start, 1)
+    n = len(todo)
+    tasks = max(-(-n // max(TASK_POSES // size, 1)), TASKS_PER_THREAD * threads)
+    tasks = min(-(-tasks // threads) * threads, n)
+    cuts = (np.arange(tasks + 1) * n) // tasks
+    return [todo[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
 
 
 def _task(ctx: _Context, block: list[tuple[int, slice]], path: str | None) -> list[Any]:
@@ -389,6 +396,59 @@ def _client(scheduler: Any) -> tuple[Any, bool]:
             f"address, got {scheduler!r}"
         )
     return scheduler, False
+
+
+#: environment of a sweep's worker processes: one numba and one BLAS thread each (the
+#: workers are the parallelism, threads of their own would compete with them)
+WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+#: glibc's malloc settings for the workers, which dask's nanny must set before it starts
+#: a worker (``distributed.nanny.pre-spawn-environ``).  Dask's default trim threshold
+#: (64 KiB) returns every freed chunk-sized temporary to the system, so the next chunk
+#: faults its pages in again: that doubled the CPU time of a task.  Here temporaries
+#: below 32 MiB come from the heap, and up to 256 MiB of freed memory is kept for reuse
+WORKER_PRE_SPAWN_ENV = {"MALLOC_TRIM_THRESHOLD_": str(1 << 28),
+                        "MALLOC_MMAP_THRESHOLD_": str(1 << 25)}
+
+
+def local_cluster(n_workers: int, **kwargs: Any) -> Any:
+    """A ``distributed.LocalCluster`` set up for sweeps.
+
+    Parameters
+    ----------
+    n_workers : int
+        Worker processes (one thread each): as many as the cores to use.
+    **kwargs
+        Passed to ``LocalCluster`` (e.g. ``memory_limit``).
+
+    Returns
+    -------
+    distributed.LocalCluster
+        Workers with :data:`WORKER_ENV` and :data:`WORKER_PRE_SPAWN_ENV`; close it
+        (or use it in a ``with`` block) when done.
+
+    Algorithm
+    ---------
+    ``LocalCluster(n_workers, threads_per_worker=1, processes=True)`` created inside
+    ``dask.config.set`` of the nanny's pre-spawn environment, so that the settings
+    reach each worker process before its first allocation.
+
+    Examples
+    --------
+    >>> from polycdpr.workspace.distributed import local_cluster
+    >>> with local_cluster(2, dashboard_address=":0") as cluster:  # doctest: +SKIP
+    ...     ws = workspace.sweep(robot, poses, cond, scheduler=cluster.scheduler_address)
+    """
+    dask = _require("dask")
+    distributed = _require("distributed")
+    if isinstance(n_workers, bool) or not isinstance(n_workers, numbers.Integral) \
+            or n_workers < 1:
+        raise InvalidInputError(f"n_workers must be a positive integer, got {n_workers!r}")
+    pre = {f"distributed.nanny.pre-spawn-environ.{k}": v
+           for k, v in WORKER_PRE_SPAWN_ENV.items()}
+    options: dict[str, Any] = {"threads_per_worker": 1, "processes": True,
+                               "env": dict(WORKER_ENV), **kwargs}
+    with dask.config.set(pre):
+        return distributed.LocalCluster(n_workers=int(n_workers), **options)
 
 
 def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
