@@ -1,26 +1,39 @@
-"""Benchmark: a 6-D sweep on a Dask LocalCluster against the local sweep, and resume.
+"""Benchmark: a 6-D sweep on a Dask LocalCluster against the local sweep; memory; resume.
 
-Run ``python benchmarks/bench_dask.py [--positions 20] [--orientations 5] [--chunk 65536]
-[--workers 2]``.
+Run ``python benchmarks/bench_dask.py [--positions 40] [--orientations 5] [--chunk 65536]
+[--workers 2] [--repeat 3]``, or ``--huge`` for the >= 10^8-pose sweep
+(``--positions 93 --orientations 5``: 93^3 positions x 5^3 orientations = 1.005e8 poses).
 
 CoGiRo (3R3T, 8 cables), a lazy grid of ``positions^3`` positions in x in [-5, 5],
 y in [-3.5, 3.5], z in [0.5, 4.5] m times ``orientations^3`` roll/pitch/yaw in
-[-0.2, 0.2] rad, the box RTS ``|v_k| <= 0.5 m/s, |ω_k| <= 0.5 rad/s`` (limits
-±1.75 m/s), quantified for all orientations (the total orientation workspace).
+[-0.2, 0.2] rad, the box RTS ``|v_k| <= 0.5 m/s, |ω_k| <= 0.5 rad/s`` against the box
+ACVS ``±1.75 m/s`` (the fused twist kernel), quantified for all orientations (the
+total orientation workspace: one verdict, margin, orientation index and MRCV per
+position).
 
-* local: ``workspace.sweep`` in this process;
-* dask: the same on a ``LocalCluster`` of ``--workers`` worker processes (one thread
-  each, one numba thread each);
-* resume: the dask sweep with a zarr store, stopped after half of its chunks (a
-  condition that fails from the middle row on), then run again: the chunks computed
-  by the second run are counted from the store's markers.
+* local: ``workspace.sweep`` in this process (its kernels on every core);
+* dask: the same on ``polycdpr.workspace.distributed.local_cluster(--workers)``
+  (worker processes of one thread and one numba thread each), without a store (the
+  tasks' arrays come back) and with a float32 zarr store (the workers write it and
+  return no arrays; the client reads it back at the end);
+  both settings are warmed up (kernels loaded) before timing, and the local and the
+  Dask runs alternate ``--repeat`` times, each ratio printed and their median;
+* memory (``--huge``): the peak resident set (``VmHWM``, reset before each run) of
+  each worker process and of the client (which hosts the scheduler and holds the
+  results), for a tenth of the poses and for all of them;
+* resume: a sweep into a new store stopped after about half of its chunks (a
+  condition that raises from the middle row on, as a lost job would stop it), then
+  run again: the chunks the restart computes are counted from the store's markers.
 
-Verdicts and margins of the dask runs are compared with the local ones bit for bit.
+Verdicts are compared with the local ones bit for bit; margins bit for bit (float64)
+or as the float32 rounding of the local ones (float32 store).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -49,67 +62,160 @@ class _Stop:
         return self.inner.evaluate(robot, P, ori)
 
 
+def _status(key: str) -> int:
+    """A field of /proc/self/status in bytes (Linux)."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return int(line.split()[1]) * 1024
+    return -1
+
+
+def _reset_peak() -> None:
+    """Reset this process' VmHWM to its current resident set (Linux >= 4.0)."""
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+
+
+def _peak() -> int:
+    return _status("VmHWM")
+
+
+def _mib(b: float) -> str:
+    return f"{b / 2**20:.0f} MiB"
+
+
+def _same(a: Any, b: Any, f32: bool = False) -> bool:
+    if not np.array_equal(a.feasible, b.feasible):
+        return False
+    if f32:
+        return bool(np.array_equal(b.margin, a.margin.astype(np.float32).astype(np.float64)))
+    return bool(np.array_equal(a.margin, b.margin))
+
+
+def _store_bytes(path: Path) -> int:
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+
+
 def main() -> None:
     import zarr
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     from polycdpr import load_robot, workspace
-    from polycdpr.sets import Box
+    from polycdpr.workspace.distributed import local_cluster
 
     ap = argparse.ArgumentParser()
-    ap.add_argument("--positions", type=int, default=20)
+    ap.add_argument("--positions", type=int, default=None)
     ap.add_argument("--orientations", type=int, default=5)
     ap.add_argument("--chunk", type=int, default=65536)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--huge", action="store_true",
+                    help="the >= 1e8-pose sweep with memory and resume (one timed run each)")
     a = ap.parse_args()
+    positions = a.positions or (93 if a.huge else 40)
+    repeat = 1 if a.huge else a.repeat
+
+    from polycdpr.sets import Box
+
     robot = load_robot("cogiro")
     rot = workspace.orientation_grid([[-0.2, 0.2, a.orientations]] * 3)
-    g = workspace.lazy_grid([[-5, 5], [-3.5, 3.5], [0.5, 4.5]], [a.positions] * 3,
-                            orientations=rot)
+    box = [[-5, 5], [-3.5, 3.5], [0.5, 4.5]]
+
+    def grid(p: int) -> Any:
+        return workspace.lazy_grid(box, [p] * 3, orientations=rot)
+
+    g = grid(positions)
     cond = workspace.twist_condition(Box([-0.5] * 6, [0.5] * 6),
                                      Box([-1.75] * 8, [1.75] * 8))
     opts = {"chunk_size": a.chunk, "for_all_orientations": True}
     n = len(g)
-    print(f"{n:.3g} poses ({a.positions}^3 positions x {a.orientations}^3 orientations), "
-          f"chunk {a.chunk}, {a.workers} workers")
-    t = time.perf_counter()
-    local = workspace.sweep(robot, g, cond, **opts)
-    t_local = time.perf_counter() - t
-    print(f"local: {t_local:.2f} s, {n / t_local:.3g} poses/s")
-    # one numba thread per worker: the workers are the parallelism
-    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    with LocalCluster(n_workers=a.workers, threads_per_worker=1, dashboard_address=":0",
-                      env=env) as cluster, Client(cluster) as client:
-        # every worker imports polycdpr and loads the kernels for this setting first
-        warm = workspace.lazy_grid([[-5, 5], [-3.5, 3.5], [0.5, 4.5]], [4] * 3,
-                                   orientations=rot)
+    print(f"{n:.4g} poses ({positions}^3 positions x {a.orientations}^3 orientations), "
+          f"chunk {a.chunk}, {a.workers} workers, twist TFW (box RTS, box ACVS, fused "
+          f"kernel), for all orientations; {os.cpu_count()} cores")
+    warm = grid(4)
+    workspace.sweep(robot, warm, cond, **opts)  # the kernels loaded, as in the workers
+    with local_cluster(a.workers, dashboard_address=":0") as cluster, \
+            Client(cluster) as client, tempfile.TemporaryDirectory() as tmp:
         workspace.sweep(robot, warm, cond, scheduler=client, for_all_orientations=True,
-                        chunk_size=max(len(warm) // (2 * a.workers), 1))
-        t = time.perf_counter()
-        ws = workspace.sweep(robot, g, cond, scheduler=client, **opts)
-        t_dask = time.perf_counter() - t
-        same = np.array_equal(ws.feasible, local.feasible) and np.array_equal(
-            ws.margin, local.margin)
-        print(f"dask:  {t_dask:.2f} s, {n / t_dask:.3g} poses/s, local/dask time "
-              f"{t_local / t_dask:.2f}, identical: {same}")
-        with tempfile.TemporaryDirectory() as tmp:
-            store = Path(tmp) / "ws.zarr"
-            chunk = max(a.chunk // a.orientations ** 3, 1) * a.orientations ** 3
-            n_chunks = -(-n // chunk)
-            try:
-                workspace.sweep(robot, g, _Stop(cond, (n_chunks // 2) * chunk),
-                                scheduler=client, store=store, **opts)
-            except RuntimeError:
-                pass
-            def marked() -> int:
-                return len(list(zarr.open_group(store, mode="r")["_done"].array_keys()))
+                        chunk_size=max(len(warm) // (4 * a.workers), 1))
 
-            before = marked()
-            ws = workspace.sweep(robot, g, cond, scheduler=client, store=store, **opts)
-            same = np.array_equal(ws.feasible, local.feasible) and np.array_equal(
-                ws.margin, local.margin)
-            print(f"resume: {n_chunks} chunks, {before} done when stopped, the restart "
-                  f"computed {marked() - before}; identical: {same}")
+        def reset() -> None:
+            _reset_peak()
+            client.run(_reset_peak)
+
+        def peaks() -> tuple[list[int], int]:
+            return list(client.run(_peak).values()), _peak()
+
+        ratios, ratios_store = [], []
+        local = None
+        for r in range(repeat):
+            reset()
+            t = time.perf_counter()
+            local = workspace.sweep(robot, g, cond, **opts)
+            t_local = time.perf_counter() - t
+            local_peak = _peak()
+            line = f"[{r + 1}] local {t_local:.2f} s ({n / t_local:.3g} poses/s)"
+            if not a.huge:
+                t = time.perf_counter()
+                ws = workspace.sweep(robot, g, cond, scheduler=client, **opts)
+                t_dask = time.perf_counter() - t
+                ratios.append(t_local / t_dask)
+                line += (f" | dask {t_dask:.2f} s ({n / t_dask:.3g}/s, local/dask "
+                         f"{ratios[-1]:.2f}, identical {_same(local, ws)})")
+            store = Path(tmp) / f"run{r}.zarr"
+            reset()
+            t = time.perf_counter()
+            ws = workspace.sweep(robot, g, cond, scheduler=client, store=store,
+                                 store_dtype="float32", **opts)
+            t_store = time.perf_counter() - t
+            w_peak, c_peak = peaks()
+            ratios_store.append(t_local / t_store)
+            line += (f" | dask+store {t_store:.2f} s ({n / t_store:.3g}/s, local/dask "
+                     f"{ratios_store[-1]:.2f}, verdicts identical, margins the float32 "
+                     f"rounding: {_same(local, ws, f32=True)})")
+            print(line, flush=True)
+        if ratios:
+            print(f"median time ratio local/dask: {statistics.median(ratios):.2f} "
+                  f"(without a store), {statistics.median(ratios_store):.2f} (float32 store)")
+        assert local is not None
+        n_pos = n // a.orientations ** 3
+        held = local.feasible.nbytes + local.margin.nbytes + sum(
+            v.nbytes for v in local.metrics.values())
+        print(f"store: {_mib(_store_bytes(store))} on disk for {n_pos} positions (float32 "
+              f"margins and MRCV, bit-packed verdicts); results in memory {_mib(held)}")
+        if a.huge:
+            print(f"local peak RSS {_mib(local_peak)} ({local_peak / n:.2f} B/pose)")
+            small = grid(max(round(positions / 10 ** (1 / 3)), 2))
+            reset()
+            workspace.sweep(robot, small, cond, scheduler=client,
+                            store=Path(tmp) / "small.zarr", store_dtype="float32", **opts)
+            s_w, s_c = peaks()
+            for label, N, wp, cp in (("N/10", len(small), s_w, s_c), ("N", n, w_peak, c_peak)):
+                print(f"peak RSS at {label} = {N:.4g} poses: workers "
+                      f"{', '.join(_mib(x) for x in wp)} ({max(wp) / N:.3g} B/pose), client "
+                      f"with scheduler and results {_mib(cp)} ({cp / N:.3g} B/pose)")
+        path = Path(tmp) / "resume.zarr"
+        chunk = max(a.chunk // a.orientations ** 3, 1) * a.orientations ** 3
+        n_chunks = -(-n // chunk)
+        t = time.perf_counter()
+        try:
+            workspace.sweep(robot, g, _Stop(cond, (n_chunks // 2) * chunk), scheduler=client,
+                            store=path, **opts)
+        except RuntimeError:
+            pass
+        t_stop = time.perf_counter() - t
+
+        def marked() -> int:
+            return len(list(zarr.open_group(path, mode="r")["_done"].array_keys()))
+
+        before = marked()
+        t = time.perf_counter()
+        ws = workspace.sweep(robot, g, cond, scheduler=client, store=path, **opts)
+        t_resume = time.perf_counter() - t
+        print(f"resume: {n_chunks} chunks, {before} done when stopped ({t_stop:.1f} s), "
+              f"the restart computed {marked() - before} ({t_resume:.1f} s); identical: "
+              f"{_same(local, ws)}")
 
 
 if __name__ == "__main__":

@@ -454,6 +454,9 @@ def _add_workspace(sub: Any) -> None:
     p.add_argument("--store", metavar="DIR",
                    help="write the results to this zarr store chunk by chunk; run the same "
                    "command again to resume an interrupted sweep")
+    p.add_argument("--store-dtype", choices=("float64", "float32"), default="float64",
+                   help="with --store: the dtype of the stored margins and metrics (float32 "
+                   "halves the store; verdicts are stored as bits, exactly)")
     p.set_defaults(func=_cmd_workspace)
 
 
@@ -711,8 +714,10 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
         chunk = max(16, len(poses) // 200)
     else:
         chunk = max(4096, len(poses) // 100)
+    if args.store is None and args.store_dtype != "float64":
+        raise CommandError("--store-dtype is the dtype of a store: give --store DIR too")
     common: dict[str, Any] = {"tol": args.tol, "chunk_size": chunk, "progress": update,
-                              "store": args.store}
+                              "store": args.store, "store_dtype": args.store_dtype}
     loads: dict[str, Any] = {"gravity": uses_gravity(args),
                              "external_wrench": constant_wrench(r, args)} if do_wrench else {}
     cluster = None

@@ -16,6 +16,7 @@ dask, distributed and zarr are the optional extra ``dask``
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import numbers
 import os
@@ -132,7 +133,7 @@ def check_store_dtype(store_dtype: Any, store: Any) -> np.dtype[Any]:
             else np.dtype(store_dtype)
     except TypeError:
         dt = None
-    if dt not in (np.dtype(np.float64), np.dtype(np.float32)):
+    if dt is None or dt.name not in ("float64", "float32"):
         raise InvalidInputError(
             f"store_dtype must be 'float64' or 'float32', got {store_dtype!r}")
     if store is None and dt != np.dtype(np.float64):
@@ -258,7 +259,8 @@ def _encode(key: str, value: NDArray[Any], spec: dict[str, Any]) -> NDArray[Any]
     if dt == value.dtype:
         return value
     if dt.kind == "f":
-        narrow = value.astype(dt)
+        with np.errstate(over="ignore"):
+            narrow = value.astype(dt)
         lost = np.isinf(narrow) & np.isfinite(value)
         if lost.any():
             raise InvalidInputError(
@@ -310,8 +312,11 @@ def read_store_arrays(path: str | os.PathLike[str]) -> dict[str, NDArray[Any]]:
     last pose dropped; values read and cast back to the dtype they were computed in.
     """
     zarr = _require("zarr")
-    root = zarr.open_group(os.fspath(path), mode="r")
-    info = root.attrs.get("polycdpr_sweep")
+    try:
+        root = zarr.open_group(os.fspath(path), mode="r")
+    except (FileNotFoundError, ValueError):  # zarr's errors for no group there
+        root = None
+    info = None if root is None else root.attrs.get("polycdpr_sweep")
     if not info or info.get("format") != _FORMAT:
         raise InvalidInputError(f"store: {os.fspath(path)!r} is not a polycdpr sweep store "
                                 f"(format {_FORMAT})")
@@ -352,14 +357,14 @@ def _blocks(todo: list[int], chunks: Sequence[slice], threads: int | None) -> li
     tasks = max(-(-n // max(TASK_POSES // size, 1)), TASKS_PER_THREAD * threads)
     tasks = min(-(-tasks // threads) * threads, n)
     cuts = (np.arange(tasks + 1) * n) // tasks
-    return [todo[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    return [todo[a:b] for a, b in itertools.pairwise(cuts.tolist())]
 
 
 def _task(ctx: _Context, block: list[tuple[int, slice]], path: str | None) -> list[Any]:
     """Evaluate the chunks of ``block`` one after the other; with a store, write each
     there as it is done and return only its methods (no arrays travel back)."""
     writer = None if path is None else _Writer(path)
-    out = []
+    out: list[Any] = []
     for i, rows in block:
         arrays, methods, has_v = _chunk_arrays(ctx, rows)
         if writer is None:

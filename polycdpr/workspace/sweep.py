@@ -475,6 +475,7 @@ def twist_feasible_workspace(
     *,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """The twist feasible workspace (TFW): twist feasibility at every pose.
 
@@ -494,8 +495,8 @@ def twist_feasible_workspace(
         Poses per chunk: the sweep's memory is ``O(chunk_size · m · n)``.
     progress : callable, optional
         ``progress(done, total)`` after each chunk (e.g. to drive a progress bar).
-    scheduler, store :
-        As in :func:`sweep` (Dask, a resumable zarr store).
+    scheduler, store, store_dtype :
+        As in :func:`sweep` (Dask, a resumable zarr store, its margins' dtype).
 
     Returns
     -------
@@ -511,7 +512,8 @@ def twist_feasible_workspace(
     """
     cond = twist_condition(rts, acvs, method=method, tol=tol)
     return sweep(robot, poses, [cond], chunk_size=chunk_size,
-                 progress=_legacy_progress(progress), scheduler=scheduler, store=store)
+                 progress=_legacy_progress(progress), scheduler=scheduler, store=store,
+                 store_dtype=store_dtype)
 
 
 def wrench_feasible_workspace(
@@ -528,6 +530,7 @@ def wrench_feasible_workspace(
     *,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """The wrench feasible workspace (WFW): wrench feasibility at every pose.
 
@@ -553,8 +556,8 @@ def wrench_feasible_workspace(
         Poses per chunk.
     progress : callable, optional
         ``progress(done, total)`` after each chunk.
-    scheduler, store :
-        As in :func:`sweep` (Dask, a resumable zarr store).
+    scheduler, store, store_dtype :
+        As in :func:`sweep` (Dask, a resumable zarr store, its margins' dtype).
 
     Returns
     -------
@@ -575,7 +578,8 @@ def wrench_feasible_workspace(
     cond = wrench_condition(rws, tensions, gravity=gravity, external_wrench=we, method=method,
                             tol=tol)
     return sweep(robot, poses, [cond], chunk_size=chunk_size,
-                 progress=_legacy_progress(progress), scheduler=scheduler, store=store)
+                 progress=_legacy_progress(progress), scheduler=scheduler, store=store,
+                 store_dtype=store_dtype)
 
 
 def feasible_workspace(
@@ -595,6 +599,7 @@ def feasible_workspace(
     *,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """Poses that are both twist feasible and wrench feasible.
 
@@ -616,8 +621,8 @@ def feasible_workspace(
         The backends of the two tests.
     tol, chunk_size, progress :
         As above (progress counts both tests: ``2 N`` steps).
-    scheduler, store :
-        As in :func:`sweep` (Dask, a resumable zarr store).
+    scheduler, store, store_dtype :
+        As in :func:`sweep` (Dask, a resumable zarr store, its margins' dtype).
 
     Returns
     -------
@@ -640,7 +645,8 @@ def feasible_workspace(
              wrench_condition(rws, tensions, gravity=gravity, external_wrench=we,
                               method=wrench_method, tol=tol)]
     return sweep(robot, poses, conds, chunk_size=chunk_size,
-                 progress=_legacy_progress(progress), scheduler=scheduler, store=store)
+                 progress=_legacy_progress(progress), scheduler=scheduler, store=store,
+                 store_dtype=store_dtype)
 
 
 def dynamic_feasible_workspace(

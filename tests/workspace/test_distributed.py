@@ -3,6 +3,7 @@ the local sweep (bit for bit) and a loop of local sweeps."""
 
 from __future__ import annotations
 
+import itertools
 import sys
 import threading
 import time
@@ -155,7 +156,12 @@ def test_interrupted_sweep_resumes_with_the_missing_chunks(
                               store=store, scheduler=sch,
                               progress=lambda d, t: seen.append((d, t)))
     assert again[0] == 10 - len(marked)  # only the missing chunks
-    assert seen[-1] == (160, 160) and seen[0][0] == (len(marked) + 1) * 8 * 2
+    # fed as the tasks finish: from the chunks already done, a task (1 or 2 chunks of
+    # 8 poses x 2 conditions) at a time, to all of them
+    steps = [d for d, _ in seen]
+    assert seen[-1] == (160, 160) and all(t == 160 for _, t in seen)
+    assert steps[0] - len(marked) * 16 in (16, 32)
+    assert all(b - a in (16, 32) for a, b in itertools.pairwise(steps))
     _same(local, resumed)
     # a complete store: nothing computed, the results read back
     third = [0]
@@ -235,12 +241,22 @@ def test_process_workers_by_address_write_the_store(robot: CableRobot, tmp_path:
     written in other processes; the client is opened from the scheduler's address."""
     g = workspace.lazy_grid(_bounds(robot), [12, 9], orientations=[-0.2, 0.0, 0.2])
     local = workspace.sweep(robot, g, CONDS, chunk_size=60, for_all_orientations=True)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0") as cluster:
+    from polycdpr.workspace.distributed import WORKER_ENV, WORKER_PRE_SPAWN_ENV, local_cluster
+
+    with local_cluster(2, dashboard_address=":0") as cluster:
         for store in (None, tmp_path / "ws.zarr"):
             _same(local, workspace.sweep(robot, g, CONDS, chunk_size=60,
                                          for_all_orientations=True, store=store,
                                          scheduler=cluster.scheduler_address))
+        with distributed.Client(cluster) as c:
+            # the malloc settings reached the workers before they started
+            keys = [*WORKER_ENV, *WORKER_PRE_SPAWN_ENV]
+            env = c.run(lambda: {k: __import__("os").environ.get(k) for k in keys})
+        assert len(env) == 2
+        for got in env.values():
+            assert got == {**WORKER_ENV, **WORKER_PRE_SPAWN_ENV}
+    with pytest.raises(InvalidInputError, match="n_workers"):
+        local_cluster(0)
 
 
 def _cli_results(tmp_path: Path, name: str, *extra: str) -> dict[str, Any]:
