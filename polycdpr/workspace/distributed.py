@@ -271,33 +271,61 @@ def _encode(key: str, value: NDArray[Any], spec: dict[str, Any]) -> NDArray[Any]
 
 
 class _Writer:
-    """The open arrays of a store, for one task's chunks."""
+    """The chunks one task writes to a store, all at once when the task ends.
+
+    zarr's synchronous calls each wait on its event loop (a few milliseconds each
+    here, as much as a chunk's evaluation when every chunk wrote its arrays and marker
+    one by one): the task's rows go out in one batch of concurrent writes, then its
+    markers in another.
+    """
 
     def __init__(self, path: str) -> None:
-        root = _require("zarr").open_group(path, mode="r+")
-        self.layout: dict[str, dict[str, Any]] = root.attrs["polycdpr_sweep"]["layout"]
-        self.arrays = {key: root[key] for key in self.layout}
-        self.done = root[_DONE]
+        _require("zarr")
+        from zarr.api import asynchronous as zarr_async
+        from zarr.core.sync import sync
 
-    def write(self, i: int, orows: slice, arrays: dict[str, NDArray[Any]],
-              methods: list[str], has_violations: list[bool]) -> None:
-        for key, value in arrays.items():
-            spec = self.layout.get(key)
-            if spec is None or orows.stop <= orows.start:
-                continue
-            data = _encode(key, value, spec)
-            target = self.arrays[key]
-            if spec["kind"] == "bits":
-                row = np.zeros(target.shape[1], dtype=np.uint8)
-                row[:data.size] = data
-                target[i] = row
-            else:
-                target[orows] = data
-        # the marker last: a marked chunk has all its rows written.  A task of a stopped
-        # sweep that was still running may mark the chunk while a restart computes it
-        # again: the same rows, so either marker will do
-        self.done.create_array(str(i), shape=(0,), dtype="bool", overwrite=True,
-                               attributes={"methods": methods, "violations": has_violations})
+        self.sync = sync
+        self.root = sync(zarr_async.open_group(path, mode="r+"))
+        self.layout: dict[str, dict[str, Any]] = self.root.attrs["polycdpr_sweep"]["layout"]
+        self.pending: list[tuple[int, slice, dict[str, NDArray[Any]], list[str],
+                                 list[bool]]] = []
+
+    def add(self, i: int, orows: slice, arrays: dict[str, NDArray[Any]],
+            methods: list[str], has_violations: list[bool]) -> None:
+        # encoded now: a value float32 cannot hold stops the task before anything is
+        # written
+        encoded = {key: _encode(key, value, self.layout[key]) for key, value in arrays.items()
+                   if key in self.layout and orows.stop > orows.start}
+        self.pending.append((i, orows, encoded, methods, has_violations))
+
+    def flush(self) -> None:
+        if self.pending:
+            self.sync(self._flush())
+            self.pending.clear()
+
+    async def _flush(self) -> None:
+        import asyncio
+
+        targets = {key: await self.root.getitem(key) for key in self.layout}
+        writes = []
+        for i, orows, encoded, _, _ in self.pending:
+            for key, data in encoded.items():
+                target = targets[key]
+                if self.layout[key]["kind"] == "bits":
+                    row = np.zeros((1, target.shape[1]), dtype=np.uint8)
+                    row[0, :data.size] = data
+                    writes.append(target.setitem(slice(i, i + 1), row))
+                else:
+                    writes.append(target.setitem(orows, data))
+        await asyncio.gather(*writes)
+        # the markers after all the rows: a marked chunk has all its rows written.  A
+        # task of a stopped sweep that was still running may mark a chunk while a
+        # restart computes it again: the same rows, so either marker will do
+        done = await self.root.getitem(_DONE)
+        await asyncio.gather(*(
+            done.create_array(str(i), shape=(0,), dtype="bool", overwrite=True,
+                              attributes={"methods": methods, "violations": has_v})
+            for i, _, _, methods, has_v in self.pending))
 
 
 def read_store_arrays(path: str | os.PathLike[str]) -> dict[str, NDArray[Any]]:
@@ -361,17 +389,21 @@ def _blocks(todo: list[int], chunks: Sequence[slice], threads: int | None) -> li
 
 
 def _task(ctx: _Context, block: list[tuple[int, slice]], path: str | None) -> list[Any]:
-    """Evaluate the chunks of ``block`` one after the other; with a store, write each
-    there as it is done and return only its methods (no arrays travel back)."""
+    """Evaluate the chunks of ``block`` one after the other; with a store, write them
+    there and return only their methods (no arrays travel back)."""
     writer = None if path is None else _Writer(path)
     out: list[Any] = []
-    for i, rows in block:
-        arrays, methods, has_v = _chunk_arrays(ctx, rows)
-        if writer is None:
-            out.append((i, arrays, methods, has_v))
-            continue
-        writer.write(i, _out_rows(ctx, rows), arrays, methods, has_v)
-        out.append((i, None, methods, has_v))
+    try:
+        for i, rows in block:
+            arrays, methods, has_v = _chunk_arrays(ctx, rows)
+            if writer is None:
+                out.append((i, arrays, methods, has_v))
+                continue
+            writer.add(i, _out_rows(ctx, rows), arrays, methods, has_v)
+            out.append((i, None, methods, has_v))
+    finally:
+        if writer is not None:
+            writer.flush()  # also the chunks done before an error: a restart keeps them
     return out
 
 
