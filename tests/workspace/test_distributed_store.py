@@ -179,3 +179,22 @@ def test_tasks_partition_the_chunks() -> None:
             assert len(blocks) % threads == 0
     assert _blocks([], chunks, 2) == []
     assert _blocks([4, 5], chunks, None) == [[4], [5]]
+
+
+def test_cli_float32_store(tmp_path: Path) -> None:
+    from polycdpr import cli
+
+    def run(name: str, *extra: str) -> dict[str, np.ndarray]:
+        out = tmp_path / f"{name}.npz"
+        assert cli.main(["workspace", "kntu-planar", "--rts=-0.5:0.5,-0.5:0.5,-1:1",
+                         "--grid", "9x7", "--quiet", "--out", str(out), *extra]) == 0
+        with np.load(out) as f:
+            return {k: f[k] for k in f.files if k != "header"}
+
+    plain = run("plain")
+    got = run("f32", "--store", str(tmp_path / "ws.zarr"), "--store-dtype", "float32")
+    assert np.array_equal(got["feasible"], plain["feasible"])
+    assert np.array_equal(got["margin"], _f32(plain["margin"]))
+    assert np.array_equal(got["mrcv"], _f32(plain["mrcv"]))
+    assert cli.main(["workspace", "kntu-planar", "--rts", "1", "--grid", "3x3",
+                     "--store-dtype", "float32"]) == 2
