@@ -2,7 +2,8 @@
 
 Run ``python benchmarks/bench_dask.py [--positions 40] [--orientations 5] [--chunk 65536]
 [--workers 2] [--repeat 3]``, or ``--huge`` for the >= 10^8-pose sweep
-(``--positions 93 --orientations 5``: 93^3 positions x 5^3 orientations = 1.005e8 poses).
+(``--positions 93 --orientations 5 --chunk 262144``: 93^3 positions x 5^3 orientations
+= 1.005e8 poses; the bigger chunks make the store's files fewer).
 
 CoGiRo (3R3T, 8 cables), a lazy grid of ``positions^3`` positions in x in [-5, 5],
 y in [-3.5, 3.5], z in [0.5, 4.5] m times ``orientations^3`` roll/pitch/yaw in
@@ -107,13 +108,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--positions", type=int, default=None)
     ap.add_argument("--orientations", type=int, default=5)
-    ap.add_argument("--chunk", type=int, default=65536)
+    ap.add_argument("--chunk", type=int, default=None, help="65536, or 262144 with --huge")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--huge", action="store_true",
                     help="the >= 1e8-pose sweep with memory and resume (one timed run each)")
     a = ap.parse_args()
     positions = a.positions or (93 if a.huge else 40)
+    a.chunk = a.chunk or (262144 if a.huge else 65536)
     repeat = 1 if a.huge else a.repeat
 
     from polycdpr.sets import Box
