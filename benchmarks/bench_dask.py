@@ -142,9 +142,15 @@ def main() -> None:
         workspace.sweep(robot, warm, cond, scheduler=client, for_all_orientations=True,
                         chunk_size=max(len(warm) // (4 * a.workers), 1))
 
+        rest: dict[str, Any] = {}
+
         def reset() -> None:
             _reset_peak()
             client.run(_reset_peak)
+            # what the processes hold before the run (interpreter, numba, dask, memory
+            # malloc keeps for reuse)
+            rest["workers"] = list(client.run(_status, "VmRSS").values())
+            rest["client"] = _status("VmRSS")
 
         def peaks() -> tuple[list[int], int]:
             return list(client.run(_peak).values()), _peak()
@@ -189,14 +195,19 @@ def main() -> None:
         if a.huge:
             print(f"local peak RSS {_mib(local_peak)} ({local_peak / n:.2f} B/pose)")
             small = grid(max(round(positions / 10 ** (1 / 3)), 2))
+            big_rest = dict(rest)
             reset()
             workspace.sweep(robot, small, cond, scheduler=client,
                             store=Path(tmp) / "small.zarr", store_dtype="float32", **opts)
             s_w, s_c = peaks()
-            for label, N, wp, cp in (("N/10", len(small), s_w, s_c), ("N", n, w_peak, c_peak)):
+            for label, N, wp, cp, r0 in (("N/10", len(small), s_w, s_c, rest),
+                                         ("N", n, w_peak, c_peak, big_rest)):
+                grow = [p - b for p, b in zip(wp, r0["workers"], strict=True)]
                 print(f"peak RSS at {label} = {N:.4g} poses: workers "
-                      f"{', '.join(_mib(x) for x in wp)} ({max(wp) / N:.3g} B/pose), client "
-                      f"with scheduler and results {_mib(cp)} ({cp / N:.3g} B/pose)")
+                      f"{', '.join(_mib(x) for x in wp)} ({max(wp) / N:.3g} B/pose; "
+                      f"{', '.join(_mib(x) for x in grow)} over their resident set before "
+                      f"the run), client with scheduler and results {_mib(cp)} "
+                      f"({cp / N:.3g} B/pose; {_mib(cp - r0['client'])} over its set before)")
         path = Path(tmp) / "resume.zarr"
         chunk = max(a.chunk // a.orientations ** 3, 1) * a.orientations ** 3
         n_chunks = -(-n // chunk)
