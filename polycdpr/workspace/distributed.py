@@ -3,14 +3,18 @@
 :func:`polycdpr.workspace.sweep` comes here when it is given ``scheduler=`` or
 ``store=``.  Each task receives the pose set's *description* (a
 :class:`~polycdpr.workspace.poses.LazyGrid` is its axes and shape, so its poses are
-generated on the worker, never shipped), evaluates the sweep's conditions on its
-chunk with the code of the local sweep and reduces them to the chunk's verdicts,
-margins, metrics and violations.  With a store, the task writes those rows into the
-store's arrays and then a marker for its chunk; a sweep run again with the same
-store reads the marked chunks and computes only the others.
+generated on the worker, never shipped) and a run of consecutive chunks; it evaluates
+the sweep's conditions on each chunk with the code of the local sweep and reduces them
+to the chunk's verdicts, margins, metrics and violations.  With a store, the task
+writes those rows into the store's arrays (verdicts and masks bit-packed, floats in the
+store's dtype) and then a marker per chunk, and returns no arrays; a sweep run again
+with the same store reads the marked chunks and computes only the others.
+:func:`local_cluster` sets up a ``LocalCluster``'s workers for sweeps.
 
 dask, distributed and zarr are the optional extra ``dask``
-(``pip install 'polycdpr[dask]'``); they are imported only here, when needed.
+(``pip install 'polycdpr[dask]'``); they are imported only here, when needed.  (Some
+630 lines: the store's format, its reader and writer, the tasks and the workers' setup
+share their layout and stay together.)
 """
 
 from __future__ import annotations
@@ -306,7 +310,7 @@ class _Writer:
     async def _flush(self) -> None:
         import asyncio
 
-        targets = {key: await self.root.getitem(key) for key in self.layout}
+        targets: dict[str, Any] = {key: await self.root.getitem(key) for key in self.layout}
         writes = []
         for i, orows, encoded, _, _ in self.pending:
             for key, data in encoded.items():
@@ -321,7 +325,7 @@ class _Writer:
         # the markers after all the rows: a marked chunk has all its rows written.  A
         # task of a stopped sweep that was still running may mark a chunk while a
         # restart computes it again: the same rows, so either marker will do
-        done = await self.root.getitem(_DONE)
+        done: Any = await self.root.getitem(_DONE)
         await asyncio.gather(*(
             done.create_array(str(i), shape=(0,), dtype="bool", overwrite=True,
                               attributes={"methods": methods, "violations": has_v})
