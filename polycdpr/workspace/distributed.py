@@ -589,7 +589,9 @@ def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
         client, own = _client(scheduler)
         distributed = _require("distributed")
         try:
-            blocks = _blocks(todo, chunks, max(sum(client.nthreads().values()), 1))
+            # no workers yet (a cluster still scaling up): a task per chunk, so that
+            # the workers that join find work
+            blocks = _blocks(todo, chunks, sum(client.nthreads().values()) or None)
             shared = client.scatter(ctx, broadcast=True) if todo else None
             futures = [client.submit(_task, shared, work(block), path, pure=False)
                        for block in blocks]
