@@ -512,6 +512,9 @@ def _add_workspace(sub: Any) -> None:
     p.add_argument("--store", metavar="DIR",
                    help="write the results to this zarr store chunk by chunk; run the same "
                    "command again to resume an interrupted sweep")
+    p.add_argument("--store-dtype", choices=("float64", "float32"), default="float64",
+                   help="with --store: the dtype of the stored margins and metrics (float32 "
+                   "halves the store; verdicts are stored as bits, exactly)")
     p.set_defaults(func=_cmd_workspace)
 
 
@@ -849,6 +852,8 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
                    args.strict, args.tol)
     spec = np.array([[a[0], a[-1], a.size] for a in axes])
     poses = workspace.grid(spec, orientation=orientation)
+    if args.store is None and args.store_dtype != "float64":
+        raise CommandError("--store-dtype is the dtype of a store: give --store DIR too")
     loads: dict[str, Any] = {"gravity": uses_gravity(args),
                              "external_wrench": constant_wrench(r, args)} if do_wrench else {}
     conds: list[Any] = []
@@ -865,15 +870,15 @@ def _cmd_workspace(args: argparse.Namespace, out: TextIO) -> int:
     # a store's chunks must not depend on whether a terminal shows a bar (resume)
     chunk = workspace.CHUNK_SIZE if update is None or args.store is not None else \
         _chunk_size(r, poses, conds, _slow(do_twist and t_method, do_wrench and w_method))
-    common: dict[str, Any] = {"chunk_size": chunk, "progress": update, "store": args.store}
+    common: dict[str, Any] = {"chunk_size": chunk, "progress": update, "store": args.store,
+                              "store_dtype": args.store_dtype}
     cluster = None
     if args.workers is not None:
         if args.workers < 1:
             raise CommandError(f"--workers must be a positive integer, got {args.workers}")
-        from polycdpr.workspace.distributed import _require
+        from polycdpr.workspace.distributed import local_cluster
 
-        cluster = _require("distributed").LocalCluster(
-            n_workers=args.workers, threads_per_worker=1, dashboard_address=":0")
+        cluster = local_cluster(args.workers, dashboard_address=":0")
         common["scheduler"] = cluster.scheduler_address
     elif args.scheduler is not None:
         common["scheduler"] = args.scheduler

@@ -256,6 +256,7 @@ def sweep(
     for_some_orientation: bool = False,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """Evaluate conditions at every pose of a pose set: the feasible workspace.
 
@@ -294,8 +295,13 @@ def sweep(
     store : None or path
         A zarr store the results are written to chunk by chunk, with a marker per
         finished chunk: a sweep run again with the same store (and the same setting)
-        computes only the chunks without a marker.  See
-        :func:`polycdpr.workspace.distributed.run_chunks`.
+        computes only the chunks without a marker.  Verdicts and violation masks are
+        stored bit-packed; see :func:`polycdpr.workspace.distributed.run_chunks`.
+    store_dtype : "float64" or "float32"
+        With ``store``: the dtype of the stored margins and float metrics (float32
+        halves the store; they are read back widened to float64, within float32
+        rounding of the local sweep's).  The verdicts are stored apart, bit for bit
+        those of the local sweep, so the rounding never changes one.
 
     Returns
     -------
@@ -327,6 +333,9 @@ def sweep(
     ('twist+wrench', ['twist', 'wrench'])
     """
     chunk = _check_chunk_size(chunk_size)
+    from polycdpr.workspace.distributed import check_store_dtype
+
+    check_store_dtype(store_dtype, store)
     for_all = check_flag("for_all_orientations", for_all_orientations)
     for_some = check_flag("for_some_orientation", for_some_orientation)
     if for_all and for_some:
@@ -380,7 +389,8 @@ def sweep(
 
         try:
             run_chunks(robot, ps, conds, names, outs, scales, reduced, chunks, K, for_all,
-                       scheduler=scheduler, store=store, update=update)
+                       scheduler=scheduler, store=store, store_dtype=store_dtype,
+                       update=update)
         finally:
             if bar is not None:
                 bar.close()
@@ -540,6 +550,7 @@ def twist_feasible_workspace(
     *,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """The twist feasible workspace (TFW): twist feasibility at every pose.
 
@@ -559,8 +570,8 @@ def twist_feasible_workspace(
         Poses per chunk: the sweep's memory is ``O(chunk_size · m · n)``.
     progress : callable, optional
         ``progress(done, total)`` after each chunk (e.g. to drive a progress bar).
-    scheduler, store :
-        As in :func:`sweep` (Dask, a resumable zarr store).
+    scheduler, store, store_dtype :
+        As in :func:`sweep` (Dask, a resumable zarr store, its margins' dtype).
 
     Returns
     -------
@@ -576,7 +587,8 @@ def twist_feasible_workspace(
     """
     cond = twist_condition(rts, acvs, method=method, tol=tol)
     return sweep(robot, poses, [cond], chunk_size=chunk_size,
-                 progress=_legacy_progress(progress), scheduler=scheduler, store=store)
+                 progress=_legacy_progress(progress), scheduler=scheduler, store=store,
+                 store_dtype=store_dtype)
 
 
 def wrench_feasible_workspace(
@@ -593,6 +605,7 @@ def wrench_feasible_workspace(
     *,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """The wrench feasible workspace (WFW): wrench feasibility at every pose.
 
@@ -618,8 +631,8 @@ def wrench_feasible_workspace(
         Poses per chunk.
     progress : callable, optional
         ``progress(done, total)`` after each chunk.
-    scheduler, store :
-        As in :func:`sweep` (Dask, a resumable zarr store).
+    scheduler, store, store_dtype :
+        As in :func:`sweep` (Dask, a resumable zarr store, its margins' dtype).
 
     Returns
     -------
@@ -640,7 +653,8 @@ def wrench_feasible_workspace(
     cond = wrench_condition(rws, tensions, gravity=gravity, external_wrench=we, method=method,
                             tol=tol)
     return sweep(robot, poses, [cond], chunk_size=chunk_size,
-                 progress=_legacy_progress(progress), scheduler=scheduler, store=store)
+                 progress=_legacy_progress(progress), scheduler=scheduler, store=store,
+                 store_dtype=store_dtype)
 
 
 def feasible_workspace(
@@ -661,6 +675,7 @@ def feasible_workspace(
     lengths: bool = False,
     scheduler: Any = None,
     store: Any = None,
+    store_dtype: Any = "float64",
 ) -> WorkspaceResult:
     """Poses that are both twist feasible and wrench feasible.
 
@@ -685,8 +700,8 @@ def feasible_workspace(
     lengths : bool
         Also the cable lengths within ``robot.length_limits``
         (:func:`~polycdpr.workspace.length_condition`, the third condition, ``"length"``).
-    scheduler, store :
-        As in :func:`sweep` (Dask, a resumable zarr store).
+    scheduler, store, store_dtype :
+        As in :func:`sweep` (Dask, a resumable zarr store, its margins' dtype).
 
     Returns
     -------
@@ -713,7 +728,8 @@ def feasible_workspace(
 
         conds.append(length_condition(tol=tol))
     return sweep(robot, poses, conds, chunk_size=chunk_size,
-                 progress=_legacy_progress(progress), scheduler=scheduler, store=store)
+                 progress=_legacy_progress(progress), scheduler=scheduler, store=store,
+                 store_dtype=store_dtype)
 
 
 def dynamic_feasible_workspace(
