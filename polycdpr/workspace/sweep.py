@@ -9,6 +9,7 @@ conditions are vectorised over the poses of a chunk) and assembles a
 
 from __future__ import annotations
 
+import inspect
 import numbers
 import sys
 from collections.abc import Callable, Sequence
@@ -395,9 +396,10 @@ def sweep(
             if bar is not None:
                 bar.close()
         return _assemble(robot, ps, conds, names, outs, scales, reduced, K, for_all)
+    in_place = [_writes_in_place(c) for c in conds]
     if reduced is None and N > chunk and all(
-            getattr(c, "writes_in_place", False) and c.kernel_applies(robot)  # type: ignore[attr-defined]
-            for c in conds):
+            w and c.kernel_applies(robot)  # type: ignore[attr-defined]
+            for c, w in zip(conds, in_place, strict=True)):
         # with a progress report, still about 100 steps
         big = max(chunk, KERNEL_CHUNK if update is None else min(KERNEL_CHUNK, -(-N // 100)))
         chunks = [slice(s, min(s + big, N)) for s in range(0, N, big)]
@@ -405,10 +407,9 @@ def sweep(
         for rows in chunks:
             P, ori = ps.chunk(rows)
             results = []
-            for c, name in zip(conds, names, strict=True):
+            for c, name, w in zip(conds, names, in_place, strict=True):
                 # a condition that can write its results into the sweep's arrays
-                sink = outs[name].sink(rows) if reduced is None \
-                    and getattr(c, "writes_in_place", False) else None
+                sink = outs[name].sink(rows) if reduced is None and w else None
                 res = _evaluate(c, robot, P, ori, rows, sink)
                 if res.method:
                     outs[name].method = res.method
@@ -427,6 +428,18 @@ def sweep(
     for out in outs.values():
         out.finish()
     return _assemble(robot, ps, conds, names, outs, scales, reduced, K, for_all)
+
+
+def _writes_in_place(c: Condition) -> bool:
+    """Whether a condition writes into the sweep's arrays: it says so
+    (``writes_in_place``) and its ``evaluate`` takes ``out=`` (a wrapper that forwards
+    the attributes of a condition but not that argument does not)."""
+    if not getattr(c, "writes_in_place", False):
+        return False
+    try:
+        return "out" in inspect.signature(c.evaluate).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 def _evaluate(c: Condition, robot: Robot, P: Array, ori: Any, rows: slice,
