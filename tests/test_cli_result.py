@@ -311,3 +311,28 @@ def test_capacity_map_of_an_all_feasible_grid_is_blue() -> None:
     labels = [float(t.get_text()) for t in fig.axes[-1].yaxis.get_ticklabels() if t.get_text()]
     cap = ws.metrics["capacity"]
     assert labels and min(labels) >= cap.min() - 0.1 and max(labels) <= cap.max() + 0.1
+
+
+def test_capacity_map_of_an_acvs_excluding_zero_speed_is_not_blue_where_infeasible() -> None:
+    # a cable that must reel out at 0.05 m/s or more: the feasible scales of the RTS are
+    # [s_min, s_max] with s_min > 0, so s_max >= 1 (the capacity) does not make the pose
+    # feasible; every pose of this grid is infeasible (twist_feasible at scale 1), while
+    # the capacity reaches 1 at some, which a map centred at capacity 1 drew blue
+    robot = load_robot("paper-planar")
+    rts = Box([0.05, 0.05], [0.1, 0.1])
+    acvs = Box([-1.0, 0.05, -1.0], [1.0, 1.0, 1.0])
+    ws = workspace.sweep(robot, workspace.grid([[0.3, 3.2], [0.2, 2.3]], [14, 10]),
+                         [workspace.twist_condition(rts, acvs, capacity=True)])
+    J = robot.jacobian(ws.positions)
+    assert not np.asarray(twist.twist_feasible(J, rts, acvs)).any()
+    assert not ws.feasible.any()
+    cap = ws.metrics["capacity"]
+    s_min, s_max = twist.twist_capacity(J, rts, acvs, return_interval=True)
+    np.testing.assert_array_equal(cap, s_max)
+    assert ((cap >= 1.0) & (np.asarray(s_min) > 1.0)).any()  # the case drawn wrongly
+    fig = capacity_figure(ws, robot, True, "t", "N")
+    (cf,) = [c for c in fig.axes[0].collections if getattr(c, "filled", False)]
+    # no colour of the map may sit on the blue (feasible) side
+    assert np.all(cf.norm(np.asarray(cf.levels)) <= 0.5)
+    assert "capacity $\\geq 1$" not in fig.axes[0].get_title() or \
+        "at 0% of the poses" in fig.axes[0].get_title()
