@@ -102,7 +102,20 @@ def capacity_figure(ws: Any, robot: Any, twist: bool, title: str, wrench_units: 
 
     grid = ws.grid
     if twist:
-        drawn, notes = _drawn_capacity(np.asarray(ws.metrics["capacity"], dtype=float))
+        cap = np.asarray(ws.metrics["capacity"], dtype=float)
+        drawn, notes = _drawn_capacity(cap)
+        # the capacity is the largest feasible scale s_max; an ACVS that excludes zero
+        # speed also has a smallest one, s_min > 0, and a pose with s_min > 1 is
+        # infeasible at capacity >= 1: the map must not draw it on the feasible side
+        per = ws.per_condition or {}
+        verdict = per["twist"].feasible if "twist" in per else None if per else ws.feasible
+        if verdict is not None and np.shape(verdict) == cap.shape:
+            wrong = ~np.asarray(verdict, dtype=bool) & (drawn >= 1.0)
+            if wrong.any():
+                drawn = np.where(wrong, 0.0, drawn)
+                notes.append(f"infeasible at scale 1 though the capacity is at least 1 at "
+                             f"{int(np.count_nonzero(wrong))} poses (the ACVS excludes zero "
+                             "speed: smaller scales fail), drawn at 0")
         field = ws.reshape(drawn - 1.0)
         units = "scale of the RTS"
         if notes:
