@@ -136,7 +136,7 @@ def capacity_figure(ws: Any, robot: Any, twist: bool, title: str, wrench_units: 
         bar.yaxis.set_major_formatter(FuncFormatter(lambda t, _pos: f"{t + 1.0:g}"))
         bar.set_ylabel(r"twist capacity (scale of the RTS); black line: capacity $= 1$")
         if len(grid.axes) == 2:
-            share = float(np.mean(drawn >= 1.0))
+            share = float(np.mean(cap >= 1.0))
             fig.axes[0].set_title(f"{title}\ncapacity $\\geq 1$ at {share:.0%} of the poses",
                                   fontsize="medium")
     else:

@@ -334,5 +334,7 @@ def test_capacity_map_of_an_acvs_excluding_zero_speed_is_not_blue_where_infeasib
     (cf,) = [c for c in fig.axes[0].collections if getattr(c, "filled", False)]
     # no colour of the map may sit on the blue (feasible) side
     assert np.all(cf.norm(np.asarray(cf.levels)) <= 0.5)
-    assert "capacity $\\geq 1$" not in fig.axes[0].get_title() or \
-        "at 0% of the poses" in fig.axes[0].get_title()
+    # the title still tells the capacity itself, and why those poses are drawn at 0
+    title = fig.axes[0].get_title()
+    assert f"capacity $\\geq 1$ at {float(np.mean(cap >= 1.0)):.0%} of the poses" in title
+    assert f"at {int(np.count_nonzero(cap >= 1.0))} poses" in title and "drawn at 0" in title
