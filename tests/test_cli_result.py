@@ -323,6 +323,7 @@ def test_capacity_map_of_an_acvs_excluding_zero_speed_is_not_blue_where_infeasib
     acvs = Box([-1.0, 0.05, -1.0], [1.0, 1.0, 1.0])
     ws = workspace.sweep(robot, workspace.grid([[0.3, 3.2], [0.2, 2.3]], [14, 10]),
                          [workspace.twist_condition(rts, acvs, capacity=True)])
+    assert ws.positions is not None
     J = robot.jacobian(ws.positions)
     assert not np.asarray(twist.twist_feasible(J, rts, acvs)).any()
     assert not ws.feasible.any()
