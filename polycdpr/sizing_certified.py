@@ -197,6 +197,13 @@ def certified_peak_speed(
         raise InvalidInputError(
             f"region holds the position where cable {i + 1} has zero length "
             f"({z_lo[i].tolist()}): its speed is undefined there")
+    eye = np.eye(n)
+    if not np.asarray(rts.support(np.vstack([eye, -eye])), dtype=float).any():
+        # RTS = {0}: every MRCV is 0 exactly; the bisection below would chase the
+        # outward rounding of 0 (bounds of ~1e-300) and never meet a relative gap
+        zero = np.zeros(m)
+        return CertifiedPeakSpeed(zero, zero.copy(), np.tile(lo0 / 2 + hi0 / 2, (m, 1)),
+                                  gap_v, zero.copy(), True, 0, (lo0, hi0))
     spec = _cert._Twist.of(robot, rts, Box(-np.ones(m), np.ones(m)), rb)
     block = int(np.clip(_cert.BLOCK_VALUES // (m * spec.cost), 64, _cert.BLOCK))
 

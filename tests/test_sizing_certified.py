@@ -25,6 +25,7 @@ from polycdpr import (
 )
 from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
 from polycdpr.robot.rotations import rotation_from_rpy
+from polycdpr.sets import Ball
 
 
 def peak_check(robot: Any, region: Any, rts: Any, orientation: Any = None,
@@ -359,3 +360,13 @@ def test_speed_bound_of_a_product_of_balls() -> None:
     vg = np.asarray(twist.max_required_cable_velocity(robot.jacobian(grid.reshape(3, -1).T),
                                                       rts))
     np.testing.assert_allclose(req.speed_sampled, vg.max(axis=0), rtol=1e-13)
+
+
+def test_peak_speed_of_the_zero_twist_set_is_zero_at_once() -> None:
+    # the MRCV of RTS = {0} is 0 at every pose: exactly, without refining boxes
+    robot = load_robot("cogiro")
+    region = ([-1.0, -1.0, 1.5], [1.0, 1.0, 2.5])
+    for rts in (Box(np.zeros(6), np.zeros(6)), Ball.origin(6, 0.0)):
+        res = sizing.certified_peak_speed(robot, region, rts)
+        assert res.converged and res.boxes == 0
+        assert (res.bound == 0.0).all() and (res.sampled == 0.0).all()
