@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -85,6 +85,11 @@ class PoseGrid:
         The coordinates along each position axis.
     orientations : array or None
         The orientations along the orientation axis (K, ...), if there is one.
+
+    Notes
+    -----
+    The positions of a grid made by :func:`grid` are read-only: they are checked
+    once, there, and a sweep reads them in place (no copy, no second check).
     """
 
     positions: Array
@@ -92,6 +97,9 @@ class PoseGrid:
     shape: tuple[int, ...]
     axes: tuple[Array, ...]
     orientations: Any = None
+    #: set by :func:`grid` only (never by the constructor nor ``dataclasses.replace``):
+    #: ``positions`` is finite float64, C-contiguous, its own and read-only
+    _checked: bool = field(default=False, init=False, repr=False, compare=False)
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])
@@ -276,11 +284,30 @@ def grid(
     mesh = np.meshgrid(*axes, indexing="ij")
     pos = np.stack([g.reshape(-1) for g in mesh], axis=1)
     if Os is None:
-        return PoseGrid(pos, orientation, shape, axes)
+        return _checked_grid(PoseGrid(pos, orientation, shape, axes))
     K = Os.shape[0]
     P = np.repeat(pos, K, axis=0)
     ori = np.tile(Os, (pos.shape[0],) + (1,) * (Os.ndim - 1))
-    return PoseGrid(P, ori, (*shape, K), axes, Os)
+    return _checked_grid(PoseGrid(P, ori, (*shape, K), axes, Os))
+
+
+def _checked_grid(g: PoseGrid) -> PoseGrid:
+    """``g`` (whose positions come from finite axes) with its positions made read-only
+    and marked checked, so that a sweep reads them without a copy or a second check."""
+    P = g.positions
+    if P.dtype == np.float64 and P.flags.c_contiguous and P.flags.owndata:
+        P.flags.writeable = False
+        object.__setattr__(g, "_checked", True)
+    return g
+
+
+def _trusted_positions(poses: PoseGrid) -> bool:
+    """Whether a grid's positions are those :func:`grid` checked, unchanged since: its
+    own read-only float64 C-contiguous array (a user's PoseGrid is checked in full)."""
+    P = poses.positions
+    return bool(poses._checked and isinstance(P, np.ndarray) and P.dtype == np.float64
+                and P.ndim == 2 and P.flags.c_contiguous and P.flags.owndata
+                and not P.flags.writeable)
 
 
 @dataclass(frozen=True)
@@ -524,7 +551,9 @@ def _poses(robot: Robot, poses: Any) -> _Poses | _LazyPoses:
     else:
         P, ori, g = poses, None, None
     check_robot("robot", robot)
-    P = as_finite("poses", P)
+    # a grid made by grid() was checked there: its positions are read in place
+    if g is None or not _trusted_positions(g):
+        P = as_finite("poses", P)
     dp = int(robot.dp)
     # 0 poses is an empty sweep (empty results), like an empty batch of matrices
     if P.ndim != 2 or P.shape[1] != dp:

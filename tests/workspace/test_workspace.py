@@ -316,3 +316,31 @@ def test_default_limits_need_the_robot_to_have_them() -> None:
         workspace.twist_feasible_workspace(bare, P, Box([-1.0, -1.0], [1.0, 1.0]))
     with pytest.raises(InvalidInputError, match="tensions is None but robot 'bare' has no tension"):
         workspace.wrench_feasible_workspace(bare, P, Box([-1.0, -1.0], [1.0, 1.0]))
+
+
+def test_a_grid_is_checked_once_and_a_users_pose_grid_every_time(paper: CableRobot) -> None:
+    """A sweep reads the positions of workspace.grid in place (read-only, checked at
+    construction); a PoseGrid built by hand, or a replaced one, is checked in full."""
+    import dataclasses
+
+    from polycdpr.workspace.poses import PoseGrid, _poses
+
+    g = workspace.grid([[0.02, 3.48], [0.02, 2.48]], [7, 6])
+    assert not g.positions.flags.writeable
+    with pytest.raises(ValueError):
+        g.positions[0, 0] = np.nan
+    assert _poses(paper, g).positions is g.positions
+    bad = g.positions.copy()
+    bad[3, 1] = np.nan
+    by_hand = PoseGrid(bad, None, g.shape, g.axes)
+    with pytest.raises(InvalidInputError, match="poses"):
+        _poses(paper, by_hand)
+    with pytest.raises(InvalidInputError, match="poses"):
+        _poses(paper, dataclasses.replace(g, positions=bad))
+    # a writeable copy is not trusted either, even with the right flags otherwise
+    ok = PoseGrid(g.positions.copy(), None, g.shape, g.axes)
+    assert _poses(paper, ok).positions is not ok.positions
+    a = workspace.twist_feasible_workspace(paper, g, UNIT_RTS, box_acvs(3, 1.35))
+    b = workspace.twist_feasible_workspace(paper, ok, UNIT_RTS, box_acvs(3, 1.35))
+    np.testing.assert_array_equal(a.feasible, b.feasible)
+    np.testing.assert_array_equal(a.margin, b.margin)
