@@ -190,7 +190,7 @@ def _child(what: str, N: int) -> None:
         return
     s = _setup()
     g = _grid(N)
-    P = g.positions
+    P = np.array(g.positions)  # writeable: the raw kernel copies a read-only array
     if what.endswith("kernel"):
         from polycdpr.feasibility import _kernels, _kernels_wrench
 
@@ -258,7 +258,7 @@ def _twist_section(s: dict[str, Any], N: int, repeats: int) -> None:
     import numba
 
     g = _grid(N)
-    P = g.positions
+    P = np.array(g.positions)  # writeable: the raw kernel copies a read-only array
     N = P.shape[0]
     ref = _twist_numpy(s, g)
     sweep = _twist_sweep(s, g)
@@ -358,7 +358,7 @@ def _wrench_scale(s: dict[str, Any], P: Any) -> Any:
 
 def _wrench_section(s: dict[str, Any], N: int, repeats: int) -> None:
     g = _grid(N)
-    P = g.positions
+    P = np.array(g.positions)  # writeable: the raw kernel copies a read-only array
     N = P.shape[0]
     ref = _wrench_numpy(s, g)
     sweep = _wrench_sweep(s, g)

@@ -98,8 +98,10 @@ class PoseGrid:
     axes: tuple[Array, ...]
     orientations: Any = None
     #: set by :func:`grid` only (never by the constructor nor ``dataclasses.replace``):
-    #: ``positions`` is finite float64, C-contiguous, its own and read-only
-    _checked: bool = field(default=False, init=False, repr=False, compare=False)
+    #: the checked, finite float64 C-contiguous array whose read-only view is
+    #: ``positions``; a sweep hands its rows to the conditions (numba types a
+    #: read-only array apart, and would copy or compile again)
+    _data: Any = field(default=None, init=False, repr=False, compare=False)
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])
@@ -292,22 +294,28 @@ def grid(
 
 
 def _checked_grid(g: PoseGrid) -> PoseGrid:
-    """``g`` (whose positions come from finite axes) with its positions made read-only
-    and marked checked, so that a sweep reads them without a copy or a second check."""
+    """``g`` (whose positions come from finite axes) with a read-only view as its
+    positions and the array itself kept, so that a sweep reads it without a copy or
+    a second check."""
     P = g.positions
-    if P.dtype == np.float64 and P.flags.c_contiguous and P.flags.owndata:
-        P.flags.writeable = False
-        object.__setattr__(g, "_checked", True)
+    if P.dtype == np.float64 and P.ndim == 2 and P.flags.c_contiguous and P.flags.owndata:
+        view = P.view()
+        view.flags.writeable = False
+        object.__setattr__(g, "positions", view)
+        object.__setattr__(g, "_data", P)
     return g
 
 
-def _trusted_positions(poses: PoseGrid) -> bool:
-    """Whether a grid's positions are those :func:`grid` checked, unchanged since: its
-    own read-only float64 C-contiguous array (a user's PoseGrid is checked in full)."""
-    P = poses.positions
-    return bool(poses._checked and isinstance(P, np.ndarray) and P.dtype == np.float64
-                and P.ndim == 2 and P.flags.c_contiguous and P.flags.owndata
-                and not P.flags.writeable)
+def _trusted_positions(poses: PoseGrid) -> Array | None:
+    """The array :func:`grid` checked when ``poses.positions`` is still its read-only
+    view, else None (a PoseGrid built by hand is checked in full)."""
+    D, P = poses._data, poses.positions
+    if not isinstance(D, np.ndarray) or not isinstance(P, np.ndarray) or P.base is not D \
+            or P.flags.writeable \
+            or P.shape != D.shape or P.strides != D.strides or P.dtype != D.dtype \
+            or P.__array_interface__["data"][0] != D.__array_interface__["data"][0]:
+        return None
+    return np.asarray(D)
 
 
 @dataclass(frozen=True)
@@ -502,6 +510,8 @@ class _Poses:
     orientation: Any
     batched_orientation: bool
     grid: PoseGrid | None
+    #: the writeable array behind read-only ``positions`` (a grid's), read by chunk()
+    data: Array | None = None
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])
@@ -509,7 +519,7 @@ class _Poses:
     def chunk(self, rows: slice) -> tuple[Array, Any]:
         """Positions and orientation of the poses ``rows``."""
         ori = self.orientation[rows] if self.batched_orientation else self.orientation
-        return self.positions[rows], ori
+        return (self.positions if self.data is None else self.data)[rows], ori
 
 
 @dataclass(frozen=True)
@@ -552,7 +562,8 @@ def _poses(robot: Robot, poses: Any) -> _Poses | _LazyPoses:
         P, ori, g = poses, None, None
     check_robot("robot", robot)
     # a grid made by grid() was checked there: its positions are read in place
-    if g is None or not _trusted_positions(g):
+    data = None if g is None else _trusted_positions(g)
+    if data is None:
         P = as_finite("poses", P)
     dp = int(robot.dp)
     # 0 poses is an empty sweep (empty results), like an empty batch of matrices
@@ -571,4 +582,4 @@ def _poses(robot: Robot, poses: Any) -> _Poses | _LazyPoses:
                 f"poses: {N} positions but {arr.shape[0]} orientations (no silent broadcast)"
             )
         ori = arr
-    return _Poses(P, ori, batched, g)
+    return _Poses(P, ori, batched, g, data)

@@ -329,7 +329,12 @@ def test_a_grid_is_checked_once_and_a_users_pose_grid_every_time(paper: CableRob
     assert not g.positions.flags.writeable
     with pytest.raises(ValueError):
         g.positions[0, 0] = np.nan
-    assert _poses(paper, g).positions is g.positions
+    ps = _poses(paper, g)
+    assert ps.positions is g.positions
+    # the conditions get writeable rows of the same memory (no copy for the kernels)
+    P, _ = ps.chunk(slice(2, 9))
+    assert P.flags.writeable and np.shares_memory(P, g.positions)
+    np.testing.assert_array_equal(P, g.positions[2:9])
     bad = g.positions.copy()
     bad[3, 1] = np.nan
     by_hand = PoseGrid(bad, None, g.shape, g.axes)
@@ -340,6 +345,7 @@ def test_a_grid_is_checked_once_and_a_users_pose_grid_every_time(paper: CableRob
     # a writeable copy is not trusted either, even with the right flags otherwise
     ok = PoseGrid(g.positions.copy(), None, g.shape, g.axes)
     assert _poses(paper, ok).positions is not ok.positions
+    assert _poses(paper, ok).data is None
     a = workspace.twist_feasible_workspace(paper, g, UNIT_RTS, box_acvs(3, 1.35))
     b = workspace.twist_feasible_workspace(paper, ok, UNIT_RTS, box_acvs(3, 1.35))
     np.testing.assert_array_equal(a.feasible, b.feasible)
