@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -85,6 +85,11 @@ class PoseGrid:
         The coordinates along each position axis.
     orientations : array or None
         The orientations along the orientation axis (K, ...), if there is one.
+
+    Notes
+    -----
+    The positions of a grid made by :func:`grid` are read-only: they are checked
+    once, there, and a sweep reads them in place (no copy, no second check).
     """
 
     positions: Array
@@ -92,6 +97,11 @@ class PoseGrid:
     shape: tuple[int, ...]
     axes: tuple[Array, ...]
     orientations: Any = None
+    #: set by :func:`grid` only (never by the constructor nor ``dataclasses.replace``):
+    #: the checked, finite float64 C-contiguous array whose read-only view is
+    #: ``positions``; a sweep hands its rows to the conditions (numba types a
+    #: read-only array apart, and would copy or compile again)
+    _data: Any = field(default=None, init=False, repr=False, compare=False)
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])
@@ -276,11 +286,36 @@ def grid(
     mesh = np.meshgrid(*axes, indexing="ij")
     pos = np.stack([g.reshape(-1) for g in mesh], axis=1)
     if Os is None:
-        return PoseGrid(pos, orientation, shape, axes)
+        return _checked_grid(PoseGrid(pos, orientation, shape, axes))
     K = Os.shape[0]
     P = np.repeat(pos, K, axis=0)
     ori = np.tile(Os, (pos.shape[0],) + (1,) * (Os.ndim - 1))
-    return PoseGrid(P, ori, (*shape, K), axes, Os)
+    return _checked_grid(PoseGrid(P, ori, (*shape, K), axes, Os))
+
+
+def _checked_grid(g: PoseGrid) -> PoseGrid:
+    """``g`` (whose positions come from finite axes) with a read-only view as its
+    positions and the array itself kept, so that a sweep reads it without a copy or
+    a second check."""
+    P = g.positions
+    if P.dtype == np.float64 and P.ndim == 2 and P.flags.c_contiguous and P.flags.owndata:
+        view = P.view()
+        view.flags.writeable = False
+        object.__setattr__(g, "positions", view)
+        object.__setattr__(g, "_data", P)
+    return g
+
+
+def _trusted_positions(poses: PoseGrid) -> Array | None:
+    """The array :func:`grid` checked when ``poses.positions`` is still its read-only
+    view, else None (a PoseGrid built by hand is checked in full)."""
+    D, P = poses._data, poses.positions
+    if not isinstance(D, np.ndarray) or not isinstance(P, np.ndarray) or P.base is not D \
+            or P.flags.writeable \
+            or P.shape != D.shape or P.strides != D.strides or P.dtype != D.dtype \
+            or P.__array_interface__["data"][0] != D.__array_interface__["data"][0]:
+        return None
+    return np.asarray(D)
 
 
 @dataclass(frozen=True)
@@ -475,6 +510,8 @@ class _Poses:
     orientation: Any
     batched_orientation: bool
     grid: PoseGrid | None
+    #: the writeable array behind read-only ``positions`` (a grid's), read by chunk()
+    data: Array | None = None
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])
@@ -482,7 +519,7 @@ class _Poses:
     def chunk(self, rows: slice) -> tuple[Array, Any]:
         """Positions and orientation of the poses ``rows``."""
         ori = self.orientation[rows] if self.batched_orientation else self.orientation
-        return self.positions[rows], ori
+        return (self.positions if self.data is None else self.data)[rows], ori
 
 
 @dataclass(frozen=True)
@@ -524,7 +561,10 @@ def _poses(robot: Robot, poses: Any) -> _Poses | _LazyPoses:
     else:
         P, ori, g = poses, None, None
     check_robot("robot", robot)
-    P = as_finite("poses", P)
+    # a grid made by grid() was checked there: its positions are read in place
+    data = None if g is None else _trusted_positions(g)
+    if data is None:
+        P = as_finite("poses", P)
     dp = int(robot.dp)
     # 0 poses is an empty sweep (empty results), like an empty batch of matrices
     if P.ndim != 2 or P.shape[1] != dp:
@@ -542,4 +582,4 @@ def _poses(robot: Robot, poses: Any) -> _Poses | _LazyPoses:
                 f"poses: {N} positions but {arr.shape[0]} orientations (no silent broadcast)"
             )
         ori = arr
-    return _Poses(P, ori, batched, g)
+    return _Poses(P, ori, batched, g, data)
