@@ -323,7 +323,7 @@ def test_a_grid_is_checked_once_and_a_users_pose_grid_every_time(paper: CableRob
     construction); a PoseGrid built by hand, or a replaced one, is checked in full."""
     import dataclasses
 
-    from polycdpr.workspace.poses import PoseGrid, _poses
+    from polycdpr.workspace.poses import PoseGrid, _Poses, _poses
 
     g = workspace.grid([[0.02, 3.48], [0.02, 2.48]], [7, 6])
     assert not g.positions.flags.writeable
@@ -345,7 +345,8 @@ def test_a_grid_is_checked_once_and_a_users_pose_grid_every_time(paper: CableRob
     # a writeable copy is not trusted either, even with the right flags otherwise
     ok = PoseGrid(g.positions.copy(), None, g.shape, g.axes)
     assert _poses(paper, ok).positions is not ok.positions
-    assert _poses(paper, ok).data is None
+    copied = _poses(paper, ok)
+    assert isinstance(copied, _Poses) and copied.data is None
     a = workspace.twist_feasible_workspace(paper, g, UNIT_RTS, box_acvs(3, 1.35))
     b = workspace.twist_feasible_workspace(paper, ok, UNIT_RTS, box_acvs(3, 1.35))
     np.testing.assert_array_equal(a.feasible, b.feasible)
