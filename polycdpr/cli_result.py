@@ -243,7 +243,8 @@ def describe_metadata(meta: Mapping[str, Any]) -> list[str]:
         opts = command.get("options") or {}
         # what shaped the result: not the progress bar, nor a limit of a check not run
         skip = {"command", "robot", "quiet"} | (set() if opts.get("cross_check")
-                                                 else {"max_poses"})
+                                                 else {"max_poses"}) | (
+            set() if opts.get("store") else {"store_dtype"})
         shown = " ".join(f"--{k.replace('_', '-')}" + ("" if v is True else f" {v}")
                          for k, v in opts.items() if k not in skip and v not in (None, False))
         lines.append(f"command:     {command.get('name', '?')} {opts.get('robot', '')} "
