@@ -6,8 +6,8 @@ conditions are vectorised over the poses of a chunk) and assembles a
 :func:`twist_feasible_workspace`, :func:`wrench_feasible_workspace` and
 :func:`feasible_workspace` are that sweep with the twist and/or wrench condition.
 
-(The module is over 600 lines because the classic functions' docstrings, each
-stating its problem, parameters and examples, are half of it; the sweep itself, its
+(The module is over 600 lines: the four classic functions, with docstrings that each
+state their problem, parameters and examples, are a third of it; the sweep itself, its
 chunk reduction and its assembly stay together so that the local and the Dask paths
 share one definition of a chunk's result.)
 """
