@@ -77,8 +77,9 @@ def facet_plan(n: int, k: int) -> tuple[IntArray, IntArray, bool]:
 def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                    cT: Array, keep: IntArray, hT: Array, cR: Array, GR: Array, rws_box: bool,
                    hR: Array, we: Array, rt: float, rws_size: float, min_sq: float, acc: float,
-                   subsets: IntArray, others: IntArray, dual: bool,
-                   margin: Array, verdict: BoolArray, flag: BoolArray) -> None:
+                   subsets: IntArray, others: IntArray, dual: bool, dual_sign: Array,
+                   want_viol: bool, margin: Array, verdict: BoolArray, viol: BoolArray,
+                   flag: BoolArray) -> None:
     N = P.shape[0]
     m = a.shape[0]
     k = keep.shape[0]
@@ -103,6 +104,8 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
         Mt = np.empty((k, n))
         R1 = np.empty((n, n))
         sl = np.empty(F)
+        sp = np.empty(F)
+        sm = np.empty(F)
         vol_f = np.empty(F)
         start = blk * BLOCK
         stop = min(start + BLOCK, N)
@@ -143,6 +146,7 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                 wn += we[kw, j] * we[kw, j]
             cn = math.sqrt(cn)
             wn = math.sqrt(wn)
+            pose_sign = 1.0  # sign(det Q · prod R1_jj): orients v as the oracle does
             if dual:
                 # Householder QR of Gu^T (k, n): Q (k, k) = [Q1 | K], R1 (n, n)
                 for i in range(k):
@@ -160,7 +164,10 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                     v0 = Mt[j, j] - alpha
                     vv = s - Mt[j, j] * Mt[j, j] + v0 * v0
                     Mt[j, j] = v0
+                    if alpha < 0.0:
+                        pose_sign = -pose_sign
                     if vv > 0.0:
+                        pose_sign = -pose_sign  # one Householder reflection: det -1
                         for c2 in range(j + 1, n):
                             dot = 0.0
                             for i in range(j, k):
@@ -204,9 +211,12 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                     o0, o1, o2 = others[f, 0], others[f, 1], others[f, 2]
                     u0, u1, u2 = Qm[o0, n], Qm[o1, n], Qm[o2, n]
                     w0, w1, w2 = Qm[o0, n + 1], Qm[o1, n + 1], Qm[o2, n + 1]
-                    v0 = u1 * w2 - u2 * w1
-                    v1 = u2 * w0 - u0 * w2
-                    v2 = u0 * w1 - u1 * w0
+                    # oriented as the primal cofactors, det([n | G_S]) > 0 (Jacobi's
+                    # complementary minors, as in _zonotope_kernels._batched_dual)
+                    o_s = pose_sign * dual_sign[f]
+                    v0 = (u1 * w2 - u2 * w1) * o_s
+                    v1 = (u2 * w0 - u0 * w2) * o_s
+                    v2 = (u0 * w1 - u1 * w0) * o_s
                     vol = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
                     for j in range(n):
                         nv[j] = Mq[j, o0] * v0 + Mq[j, o1] * v1 + Mq[j, o2] * v2
@@ -235,13 +245,13 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                     ln = 1.0
                 if not (math.isfinite(vol) and math.isfinite(ln)):
                     bad = True
-                    sl[f] = np.inf
+                    sl[f] = sp[f] = sm[f] = np.inf
                     vol_f[f] = 0.0
                     continue
                 if 0.5 * t < vol <= 2.0 * t:
                     bad = True  # the independence test is too close to call
                 if not (vol > t and ln > 0.0):
-                    sl[f] = np.inf
+                    sl[f] = sp[f] = sm[f] = np.inf
                     vol_f[f] = 0.0
                     continue
                 any_valid = True
@@ -277,7 +287,9 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                         rad += abs(s)
                 base = half - rad
                 chk += half + rad + abs(tf)
-                sl[f] = min(base + tf, base - tf)
+                sp[f] = base + tf
+                sm[f] = base - tf
+                sl[f] = min(sp[f], sm[f])
                 vol_f[f] = vol
             if not any_valid:
                 bad = True
@@ -302,21 +314,39 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                     if vol_f[f] > 0.0 and sl[f] - _ROUNDING * scale / vol_f[f] < lim:
                         bad = True
                         break
+            if want_viol:
+                # the oracle's mask: facet pair f is columns 2f (+n_f) and 2f+1 (-n_f),
+                # broken when its slack is below -thr; a slack within its rounding
+                # (as for the margin) of -thr goes to the numpy path
+                for f in range(F):
+                    if vol_f[f] > 0.0:
+                        err = acc * scale + _ROUNDING * scale / vol_f[f]
+                        viol[p, 2 * f] = sp[f] < -thr
+                        viol[p, 2 * f + 1] = sm[f] < -thr
+                        if not (abs(sp[f] + thr) > err and abs(sm[f] + thr) > err):
+                            bad = True
+                    else:
+                        viol[p, 2 * f] = False
+                        viol[p, 2 * f + 1] = False
+                viol[p, 2 * F] = False
             flag[p] = bad
 
 
 @numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
 def _qr_normal(A: Array, r: int, out: Array) -> float:
-    """Unit normal of the r-1 columns of ``A`` (r, r-1) into ``out`` and the
-    (r-1)-volume they span (``prod |R_jj|``, the norm of their cofactor vector).
+    """Unit normal of the r-1 columns of ``A`` (r, r-1) into ``out``, oriented as the
+    cofactor vector (``det([out | A]) > 0``), and the (r-1)-volume they span
+    (``prod |R_jj|``, the norm of their cofactor vector).
 
     Algorithm
     ---------
     Householder QR (Golub and Van Loan, *Matrix Computations*, Alg. 5.2.1); the
-    normal is the last column of Q, ``H_0 ... H_{r-2} e_{r-1}``.  A is overwritten
-    by the Householder vectors.
+    normal is the last column of Q, ``H_0 ... H_{r-2} e_{r-1}``, and
+    ``det([Q e_{r-1} | Q R]) = det Q · (-1)^(r-1) · prod R_jj`` gives its sign.  A is
+    overwritten by the Householder vectors.
     """
     vol = 1.0
+    sgn = -1.0 if (r - 1) % 2 else 1.0
     betas = np.empty(r)
     for j in range(r - 1):
         s = 0.0
@@ -329,6 +359,10 @@ def _qr_normal(A: Array, r: int, out: Array) -> float:
         vv = s - A[j, j] * A[j, j] + v0 * v0
         A[j, j] = v0
         vol *= abs(alpha)
+        if alpha < 0.0:
+            sgn = -sgn
+        if vv > 0.0:
+            sgn = -sgn  # a reflection
         betas[j] = 2.0 / vv if vv > 0.0 else 0.0
         for c in range(j + 1, r - 1):
             dot = 0.0
@@ -347,6 +381,9 @@ def _qr_normal(A: Array, r: int, out: Array) -> float:
         f = betas[j] * dot
         for i in range(j, r):
             out[i] -= f * A[i, j]
+    if sgn < 0.0:
+        for i in range(r):
+            out[i] = -out[i]
     return vol
 
 
@@ -366,8 +403,10 @@ def wrench_margins(
     rt: float,
     min_length: float,
     accuracy: float = ACCURACY,
+    violations_out: BoolArray | None = None,
 ) -> tuple[Array, BoolArray, None, BoolArray]:
-    """Capacity margins and verdicts of many poses by one fused kernel.
+    """Capacity margins, verdicts and (optionally) violated facets of many poses by
+    one fused kernel.
 
     Parameters
     ----------
@@ -383,6 +422,15 @@ def wrench_margins(
     external_wrench : (n,) or (N, n), optional
     rt, min_length, accuracy :
         As in :func:`~polycdpr.feasibility._kernels.twist_margins`.
+    violations_out : (N, 2F + 1) bool array, optional
+        Filled with the wrench-space backend's violations mask (F = C(k, n-1) for
+        the k cables whose tension can vary): columns ``2f`` / ``2f+1`` say that
+        ``Q`` breaks the facet ``+n_f`` / ``-n_f`` of subset f (normals oriented
+        ``det([n_f | G_S]) > 0``, as :func:`polycdpr.sets.zonotope.zonotope_facets_batched`
+        orients them) by more than the verdict's threshold; the last column (the
+        lower-dimensional AWS or a facet-free decision) is False.  A pose where a
+        facet's slack is within its rounding of the threshold is flagged, and its
+        row is to be taken from the numpy path.
 
     Returns
     -------
@@ -431,13 +479,30 @@ def wrench_margins(
         if we.shape[0] not in (1, N):
             raise InvalidInputError(f"external_wrench must be (n,) or ({N}, {n}), got {we.shape}")
     subsets, others, dual = facet_plan(n, keep.size)
+    F = subsets.shape[0]
+    want_viol = violations_out is not None
+    if violations_out is not None and (violations_out.shape != (N, 2 * F + 1)
+                                       or violations_out.dtype != np.bool_
+                                       or not violations_out.flags.c_contiguous):
+        raise InvalidInputError(
+            f"violations_out must be a contiguous ({N}, {2 * F + 1}) bool array")
+    viol = violations_out if violations_out is not None else np.empty((0, 1), dtype=np.bool_)
     margin = np.empty(N)
     verdict = np.empty(N, dtype=np.bool_)
     flag = np.empty(N, dtype=np.bool_)
     _wrench_kernel(code, n, a, b, P, rot, cT, keep, hT, cR, GR, bool(rws_box), hR, we,
                    float(rt), float(rws_size), float(min_length) ** 2, float(accuracy),
-                   subsets, others, dual, margin, verdict, flag)
+                   subsets, others, dual, _dual_signs(subsets, n), want_viol,
+                   margin, verdict, viol, flag)
     return margin, verdict, None, flag
+
+
+def _dual_signs(subsets: IntArray, n: int) -> Array:
+    """Per subset S (0-based): ``(-1)^(n(n+1)/2 + 1 + sum(S) + n - 1)``, the factor
+    between the Gale dual's cross product and the primal cofactors beside
+    ``sign(det Q · prod R1_jj)`` (see :func:`polycdpr.sets._zonotope_kernels._batched_dual`)."""
+    parity = (n * (n + 1) // 2 + n + subsets.sum(axis=1)) % 2
+    return np.where(parity == 0, 1.0, -1.0)
 
 
 def warm_up() -> None:
@@ -445,4 +510,5 @@ def warm_up() -> None:
     a = np.array([[0.0, 1.0], [1.0, 1.0], [0.5, -1.0]])
     wrench_margins(a, np.zeros((3, 2)), "2T", np.array([[0.5, 0.2]]), None,
                    (np.zeros(3), np.ones(3)), np.zeros(2), np.eye(2), rws_box=True,
-                   rws_size=2.0, rt=1e-9, min_length=1e-9)
+                   rws_size=2.0, rt=1e-9, min_length=1e-9,
+                   violations_out=np.empty((1, 7), dtype=np.bool_))

@@ -676,18 +676,20 @@ class WrenchCondition:
         except PolycdprError:
             return None
         N = poses.P.shape[0]
+        width = 2 * subsets.shape[0] + 1
         we = self._external(robot, poses.P, poses.orientation, N)
+        viol = np.empty((N, width), dtype=bool)
         margin, feasible, _, fallback = _kernels_wrench.wrench_margins(
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
             poses.orientation, (lo, hi), req.c, req.G, rws_box=isinstance(req, BoxForm),
-            rws_size=req.size(), external_wrench=we, rt=rt, min_length=poses.min_length)
+            rws_size=req.size(), external_wrench=we, rt=rt, min_length=poses.min_length,
+            violations_out=viol)
 
         def numpy_rows(k: NDArray[np.intp]) -> BatchFeasibility:
             W = robot.wrench_matrix(*poses.rows(k))
             return self._by_numpy(W, tensions, None if we is None else we[k])
 
-        done = _complete(margin, feasible, fallback, 2 * subsets.shape[0] + 1, "wrench-space",
-                         numpy_rows)
+        done = _complete(margin, feasible, fallback, width, "wrench-space", numpy_rows, viol)
         if done is None:
             return None
         res = done[0]

@@ -285,7 +285,7 @@ def test_twist_kernel_without_mrcv_and_bad_arguments() -> None:
 
 
 def _wrench_kernel(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box,
-                   we: Any) -> tuple[Any, Any, Any, Any]:
+                   we: Any, viol: Any = None) -> tuple[Any, Any, Any, Any]:
     req = feasibility.required_form("rws", rws, robot.n, "the wrench")
     assert isinstance(req, ZonotopeForm)  # a box form is a zonotope form
     box = isinstance(req, BoxForm)
@@ -293,7 +293,9 @@ def _wrench_kernel(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box,
         robot.exit_points, robot.attachment_points, robot.motion_pattern, P, orient,
         (np.asarray(tens.lo), np.asarray(tens.hi)), req.c, req.G, rws_box=box,
         rws_size=req.size(), external_wrench=we, rt=RT, min_length=_min_length(robot),
+        violations_out=viol,
     )
+
 
 
 def _check_wrench(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box, we: Any,
@@ -304,12 +306,21 @@ def _check_wrench(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box, w
     margin = ref.margin
     np.testing.assert_allclose(wrench.capacity_margin(W, rws, tens, we), margin)
     scale = _wrench_scale(W, rws, tens, we)
-    mg, ok, _, fb = _wrench_kernel(robot, P, orient, rws, tens, we)
+    viol = np.ones(ref.violations.shape, dtype=bool)
+    mg, ok, _, fb = _wrench_kernel(robot, P, orient, rws, tens, we, viol)
+    mg2, ok2, _, fb2 = _wrench_kernel(robot, P, orient, rws, tens, we)
+    # asking for the mask changes no margin or verdict, and flags only more poses
+    np.testing.assert_array_equal(mg2, mg)
+    np.testing.assert_array_equal(ok2, ok)
+    assert not (fb2 & ~fb).any()
     good = ~fb
     limit = max(2, fb.size // 50) if max_flagged is None else max_flagged
     assert fb.sum() <= limit, f"{fb.sum()} poses left to the numpy path"
     np.testing.assert_array_less(np.abs(mg - margin)[good], AGREE * scale[good])
     np.testing.assert_array_equal(ok[good], ref.feasible[good])
+    # the per-facet mask (both signs of every facet, the oracle's orientation)
+    np.testing.assert_array_equal(viol[good], ref.violations[good])
+    np.testing.assert_array_equal(viol[good].any(axis=1), ~ok[good])
     if mixed:
         assert ref.feasible[good].any() and not ref.feasible[good].all(), "a test that can fail"
     return fb

@@ -1,4 +1,4 @@
-"""Twist-condition sweeps through the fused kernels against the numpy path alone.
+"""Condition sweeps through the fused kernels against the numpy path alone.
 
 The oracle is the same sweep with ``use_kernels=False`` (the public
 :mod:`polycdpr.twist` calls on the robot's batched Jacobians).  Ball and
@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from polycdpr import twist, workspace
-from polycdpr.feasibility import _kernels
+from polycdpr import twist, workspace, wrench
+from polycdpr.feasibility import _kernels, _kernels_wrench
 from polycdpr.robot import CableRobot, list_robots, load_robot
 from polycdpr.sets import Ball, CartesianProduct
 from polycdpr.sets.hpolytope import HPolytope
@@ -213,3 +213,113 @@ def test_kernel_sweeps_take_large_chunks(counts: dict[str, int],
     assert not slow.kernel_applies(robot)
     workspace.sweep(robot, P, [slow], chunk_size=500)
     assert calls == []
+
+
+# --------------------------------------------------------------------------- wrench
+
+
+@pytest.fixture
+def wrench_counts(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
+    """Poses the wrench kernel evaluated and flagged, and the rows the numpy path
+    completed, while the kernels are on."""
+    seen = {"kernel": 0, "flagged": 0, "numpy": 0}
+    fn = _kernels_wrench.wrench_margins
+    by_numpy = conditions.WrenchCondition._by_numpy
+
+    def kernel(*args: Any, **kw: Any) -> Any:
+        out = fn(*args, **kw)
+        seen["kernel"] += out[0].shape[0]
+        seen["flagged"] += int(out[3].sum())
+        return out
+
+    def numpy_path(self: Any, W: Any, tensions: Any, we: Any) -> Any:
+        if seen["count"]:
+            seen["numpy"] += np.shape(W)[0]
+        return by_numpy(self, W, tensions, we)
+
+    seen["count"] = 1
+    monkeypatch.setattr(_kernels_wrench, "wrench_margins", kernel)
+    monkeypatch.setattr(conditions.WrenchCondition, "_by_numpy", numpy_path)
+    yield seen
+
+
+def _wrench_same(robot: CableRobot, P: Any, orient: Any, cond: Any, seen: dict[str, int]
+                 ) -> Any:
+    """The kernel condition against ``use_kernels=False``: verdicts and masks equal,
+    margins to 1e-12 of the pose's scale; the numpy path completed the flagged poses only."""
+    before = dict(seen)
+    fast = cond.evaluate(robot, P, orient)
+    seen["count"] = 0
+    slow = conditions.WrenchCondition(cond.rws, cond.tensions, cond.gravity,
+                                      cond.external_wrench, use_kernels=False).evaluate(
+        robot, P, orient)
+    seen["count"] = 1
+    assert seen["kernel"] - before["kernel"] == P.shape[0]  # the kernel took the chunk
+    flagged = seen["flagged"] - before["flagged"]
+    assert seen["numpy"] - before["numpy"] == flagged  # infeasible poses need no numpy path
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    assert fast.violations is not None and slow.violations is not None
+    np.testing.assert_array_equal(fast.violations, slow.violations)
+    W = robot.wrench_matrix(P, orient)
+    T = cond.limits(robot)
+    lo, hi = np.asarray(T.lo), np.asarray(T.hi)
+    we = np.zeros(W.shape[:2]) if cond.external_wrench is None else \
+        np.broadcast_to(cond.external_wrench, W.shape[:2])
+    if cond.gravity:
+        we = we + robot.gravity_wrench(P, orient)
+    c, h = (np.asarray(cond.rws.lo) + np.asarray(cond.rws.hi)) / 2, np.asarray(cond.rws.hi) - np.asarray(cond.rws.lo)
+    scale = (np.linalg.norm(W @ ((lo + hi) / 2), axis=1)
+             + (np.linalg.norm(W, axis=1) * (hi - lo) / 2).sum(axis=1)
+             + np.abs(c).sum() + h.sum() + np.linalg.norm(we, axis=1))
+    np.testing.assert_array_less(np.abs(fast.margin - slow.margin), AGREE * scale)
+    return slow
+
+
+@pytest.mark.parametrize("name", list_robots())
+def test_wrench_condition_masks_are_the_numpy_paths(name: str,
+                                                     wrench_counts: dict[str, int]) -> None:
+    robot = load_robot(name)
+    rng = np.random.default_rng(11)
+    tl = np.asarray(robot.tension_limits)
+    mixed = 0
+    for batched in (False, True):
+        P, orient = _poses(robot, N, rng, batched)
+        W = robot.wrench_matrix(P, orient)
+        # an RWS at the median capacity so that the verdicts are mixed
+        base = np.full(robot.n, 1.0)
+        base[robot.dp:] *= 0.2
+        cap = wrench.capacity_margin(W, Box(-base, base), Box(tl[:, 0], tl[:, 1]))
+        s = max(float(np.median(cap)), 1e-3) + 1.0
+        rws = Box(-s * base, s * base)
+        ext = rng.normal(size=robot.n) * 0.05 * s
+        for gravity in (False, True) if robot.mass is not None else (False,):
+            for we in (None, ext, rng.normal(size=(N, robot.n)) * 0.05 * s):
+                cond = workspace.wrench_condition(rws, gravity=gravity, external_wrench=we)
+                slow = _wrench_same(robot, P, orient, cond, wrench_counts)
+                mixed += bool(slow.feasible.any() and not slow.feasible.all())
+                assert slow.violations[~slow.feasible].any(axis=1).all()
+    assert mixed >= 2
+
+
+def test_wrench_condition_masks_at_near_singular_poses(wrench_counts: dict[str, int]) -> None:
+    # a point mass a little off the plane of its four exit points (W of rank 2 in
+    # the limit) and a CoGiRo whose attachments shrink to a point (no moment rows):
+    # the kernel flags what it cannot certify, the numpy path decides it
+    rng = np.random.default_rng(4)
+    flat = CableRobot([[0, 0, 1], [2, 0, 1], [2, 2, 1], [0, 2, 1]], np.zeros((4, 3)), "3T",
+                      tension_limits=np.tile([1.0, 100.0], (4, 1)))
+    P = np.column_stack([0.2 + 1.6 * rng.random((N, 2)),
+                         1.0 - np.logspace(-12, -1, N)])
+    # below the plane every cable lifts: a small load, balanced only where z is far enough
+    half = np.array([0.05, 0.05, 0.0])
+    cond = workspace.wrench_condition(Box(-half, half), external_wrench=[0.0, 0.0, -1e-2])
+    slow = _wrench_same(flat, P, None, cond, wrench_counts)
+    assert slow.feasible.any() and not slow.feasible.all()
+    cog = load_robot("cogiro")
+    for s in (1e-7, 1e-4):
+        small = CableRobot(cog.exit_points, np.asarray(cog.attachment_points) * s, "3R3T",
+                           tension_limits=np.tile([1.0, 100.0], (8, 1)))
+        Pc, orient = _poses(cog, N, rng, batched=True)
+        rws = Box(-np.array([5.0, 5.0, 5.0, 1e-3 * s, 1e-3 * s, 1e-3 * s]),
+                  np.array([5.0, 5.0, 5.0, 1e-3 * s, 1e-3 * s, 1e-3 * s]))
+        _wrench_same(small, Pc, orient, workspace.wrench_condition(rws), wrench_counts)
