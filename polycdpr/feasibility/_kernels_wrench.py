@@ -1,4 +1,4 @@
-"""Fused numba kernel for the wrench-space capacity margin (issue 14, item 1).
+"""Fused numba kernel for the wrench-space capacity margin and violations (issue 14).
 
 The number computed is exactly the margin of the ``"wrench-space"`` backend of
 :mod:`polycdpr.wrench` (``wrench.capacity_margin``) for a box of tensions and a
@@ -24,7 +24,9 @@ needs its affine hull, :func:`polycdpr.sets.zonotope.zonotope_hrep`); a subset
 whose independence test sits within a factor 2 of the threshold; a failed dual
 QR; a facet near the minimum whose normal is too ill-conditioned to certify the
 margin to ``accuracy * scale``; non-finite numbers; a margin within that
-accuracy of the verdict threshold.
+accuracy of the verdict threshold; when the violations mask is asked for, a
+facet's slack (either sign) within ``accuracy * scale`` plus its normal's rounding
+of the threshold.
 """
 
 from __future__ import annotations

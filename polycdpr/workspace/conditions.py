@@ -16,8 +16,9 @@ a box or H-polytope ACVS, the
 ``"wrench-space"`` wrench method with a box or zonotope RWS and box tensions.
 The numpy path (the public :mod:`polycdpr.twist` / :mod:`polycdpr.wrench` calls)
 evaluates every other case, chunks of fewer than :data:`KERNEL_MIN_POSES` poses
-(where it is the faster), the poses the kernel cannot certify, and the poses it
-finds infeasible (for their per-constraint violations), so the result is the
+(where it is the faster), the poses the kernel cannot certify, and, where the
+kernel gives no per-constraint mask, the poses it finds infeasible (for their
+violations), so the result is the
 numpy path's: the same verdicts and violations, margins and MRCVs equal to
 1e-12 of the pose's scale.  ``use_kernels=False`` on a condition asks for the
 numpy path alone (the oracle of the tests and the benchmarks' baseline);
@@ -627,8 +628,8 @@ class WrenchCondition:
         (Gouttefarde and Krut 2010; Bouchard et al. 2010).  The fused kernel
         :func:`polycdpr.feasibility._kernels_wrench.wrench_margins` computes the same
         capacity margin with each wrench column built inline when it applies (see
-        the module docstring); the numpy path decides the poses it flags or finds
-        infeasible.
+        the module docstring), with the per-facet violations mask; the numpy path
+        decides the poses it flags.
         """
         self._check_robot(robot)
         tensions = self.limits(robot)

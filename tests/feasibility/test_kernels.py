@@ -426,6 +426,13 @@ def test_wrench_kernel_bad_arguments() -> None:
         KW.wrench_margins(robot.exit_points, robot.attachment_points, "3R3T", np.zeros((3, 3)),
                           None, (tl[:, 0], tl[:, 1]), np.zeros(6), np.eye(6), rws_box=True,
                           rws_size=6.0, external_wrench=np.zeros((2, 6)), rt=RT, min_length=1e-9)
+    for bad in (np.empty((3, 112), dtype=bool), np.empty((3, 113), dtype=np.int8),
+                np.empty((113, 3), dtype=bool).T):
+        with pytest.raises(InvalidInputError, match="violations_out"):
+            KW.wrench_margins(robot.exit_points, robot.attachment_points, "3R3T",
+                              np.zeros((3, 3)), None, (tl[:, 0], tl[:, 1]), np.zeros(6),
+                              np.eye(6), rws_box=True, rws_size=6.0, rt=RT, min_length=1e-9,
+                              violations_out=bad)
 
 
 def test_wrench_kernel_with_a_fixed_tension_and_a_flat_rws() -> None:

@@ -222,7 +222,7 @@ def test_kernel_sweeps_take_large_chunks(counts: dict[str, int],
 def wrench_counts(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
     """Poses the wrench kernel evaluated and flagged, and the rows the numpy path
     completed, while the kernels are on."""
-    seen = {"kernel": 0, "flagged": 0, "numpy": 0}
+    seen = {"kernel": 0, "flagged": 0, "numpy": 0, "count": 1}
     fn = _kernels_wrench.wrench_margins
     by_numpy = conditions.WrenchCondition._by_numpy
 
@@ -237,7 +237,6 @@ def wrench_counts(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
             seen["numpy"] += np.shape(W)[0]
         return by_numpy(self, W, tensions, we)
 
-    seen["count"] = 1
     monkeypatch.setattr(_kernels_wrench, "wrench_margins", kernel)
     monkeypatch.setattr(conditions.WrenchCondition, "_by_numpy", numpy_path)
     yield seen
@@ -267,7 +266,8 @@ def _wrench_same(robot: CableRobot, P: Any, orient: Any, cond: Any, seen: dict[s
         np.broadcast_to(cond.external_wrench, W.shape[:2])
     if cond.gravity:
         we = we + robot.gravity_wrench(P, orient)
-    c, h = (np.asarray(cond.rws.lo) + np.asarray(cond.rws.hi)) / 2, np.asarray(cond.rws.hi) - np.asarray(cond.rws.lo)
+    rlo, rhi = np.asarray(cond.rws.lo), np.asarray(cond.rws.hi)
+    c, h = (rlo + rhi) / 2, (rhi - rlo) / 2
     scale = (np.linalg.norm(W @ ((lo + hi) / 2), axis=1)
              + (np.linalg.norm(W, axis=1) * (hi - lo) / 2).sum(axis=1)
              + np.abs(c).sum() + h.sum() + np.linalg.norm(we, axis=1))
@@ -315,6 +315,7 @@ def test_wrench_condition_masks_at_near_singular_poses(wrench_counts: dict[str, 
     cond = workspace.wrench_condition(Box(-half, half), external_wrench=[0.0, 0.0, -1e-2])
     slow = _wrench_same(flat, P, None, cond, wrench_counts)
     assert slow.feasible.any() and not slow.feasible.all()
+    assert 0 < wrench_counts["flagged"] < N  # both paths decide some of these poses
     cog = load_robot("cogiro")
     for s in (1e-7, 1e-4):
         small = CableRobot(cog.exit_points, np.asarray(cog.attachment_points) * s, "3R3T",
@@ -322,4 +323,5 @@ def test_wrench_condition_masks_at_near_singular_poses(wrench_counts: dict[str, 
         Pc, orient = _poses(cog, N, rng, batched=True)
         rws = Box(-np.array([5.0, 5.0, 5.0, 1e-3 * s, 1e-3 * s, 1e-3 * s]),
                   np.array([5.0, 5.0, 5.0, 1e-3 * s, 1e-3 * s, 1e-3 * s]))
-        _wrench_same(small, Pc, orient, workspace.wrench_condition(rws), wrench_counts)
+        slow = _wrench_same(small, Pc, orient, workspace.wrench_condition(rws), wrench_counts)
+        assert not slow.feasible.all()
