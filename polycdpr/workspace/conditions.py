@@ -16,8 +16,9 @@ a box or H-polytope ACVS, the
 ``"wrench-space"`` wrench method with a box or zonotope RWS and box tensions.
 The numpy path (the public :mod:`polycdpr.twist` / :mod:`polycdpr.wrench` calls)
 evaluates every other case, chunks of fewer than :data:`KERNEL_MIN_POSES` poses
-(where it is the faster), the poses the kernel cannot certify, and the poses it
-finds infeasible (for their per-constraint violations), so the result is the
+(where it is the faster), the poses the kernel cannot certify, and, where the
+kernel gives no per-constraint mask, the poses it finds infeasible (for their
+violations), so the result is the
 numpy path's: the same verdicts and violations, margins and MRCVs equal to
 1e-12 of the pose's scale.  ``use_kernels=False`` on a condition asks for the
 numpy path alone (the oracle of the tests and the benchmarks' baseline);
@@ -627,8 +628,8 @@ class WrenchCondition:
         (Gouttefarde and Krut 2010; Bouchard et al. 2010).  The fused kernel
         :func:`polycdpr.feasibility._kernels_wrench.wrench_margins` computes the same
         capacity margin with each wrench column built inline when it applies (see
-        the module docstring); the numpy path decides the poses it flags or finds
-        infeasible.
+        the module docstring), with the per-facet violations mask; the numpy path
+        decides the poses it flags.
         """
         self._check_robot(robot)
         tensions = self.limits(robot)
@@ -676,18 +677,20 @@ class WrenchCondition:
         except PolycdprError:
             return None
         N = poses.P.shape[0]
+        width = 2 * subsets.shape[0] + 1
         we = self._external(robot, poses.P, poses.orientation, N)
+        viol = np.empty((N, width), dtype=bool)
         margin, feasible, _, fallback = _kernels_wrench.wrench_margins(
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
             poses.orientation, (lo, hi), req.c, req.G, rws_box=isinstance(req, BoxForm),
-            rws_size=req.size(), external_wrench=we, rt=rt, min_length=poses.min_length)
+            rws_size=req.size(), external_wrench=we, rt=rt, min_length=poses.min_length,
+            violations_out=viol)
 
         def numpy_rows(k: NDArray[np.intp]) -> BatchFeasibility:
             W = robot.wrench_matrix(*poses.rows(k))
             return self._by_numpy(W, tensions, None if we is None else we[k])
 
-        done = _complete(margin, feasible, fallback, 2 * subsets.shape[0] + 1, "wrench-space",
-                         numpy_rows)
+        done = _complete(margin, feasible, fallback, width, "wrench-space", numpy_rows, viol)
         if done is None:
             return None
         res = done[0]
