@@ -306,6 +306,7 @@ def _check_wrench(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box, w
     margin = ref.margin
     np.testing.assert_allclose(wrench.capacity_margin(W, rws, tens, we), margin)
     scale = _wrench_scale(W, rws, tens, we)
+    assert isinstance(ref.violations, np.ndarray)
     viol = np.ones(ref.violations.shape, dtype=bool)
     mg, ok, _, fb = _wrench_kernel(robot, P, orient, rws, tens, we, viol)
     mg2, ok2, _, fb2 = _wrench_kernel(robot, P, orient, rws, tens, we)
@@ -426,8 +427,9 @@ def test_wrench_kernel_bad_arguments() -> None:
         KW.wrench_margins(robot.exit_points, robot.attachment_points, "3R3T", np.zeros((3, 3)),
                           None, (tl[:, 0], tl[:, 1]), np.zeros(6), np.eye(6), rws_box=True,
                           rws_size=6.0, external_wrench=np.zeros((2, 6)), rt=RT, min_length=1e-9)
-    for bad in (np.empty((3, 112), dtype=bool), np.empty((3, 113), dtype=np.int8),
-                np.empty((113, 3), dtype=bool).T):
+    bads: list[np.ndarray] = [np.empty((3, 112), dtype=bool), np.empty((3, 113), dtype=np.int8),
+                              np.empty((113, 3), dtype=bool).T]
+    for bad in bads:
         with pytest.raises(InvalidInputError, match="violations_out"):
             KW.wrench_margins(robot.exit_points, robot.attachment_points, "3R3T",
                               np.zeros((3, 3)), None, (tl[:, 0], tl[:, 1]), np.zeros(6),
