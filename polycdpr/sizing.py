@@ -240,6 +240,22 @@ def _bisect(feasible_at: Any, lo: float, hi: float, resolution: float) -> float:
     return hi
 
 
+def _tension_ceiling(robot: Robot, base: float, max_tension: float | None
+                    ) -> tuple[float, float]:
+    """The robot's largest rated tension (``base`` without ratings) and the largest
+    upper limit a search tries: ``max_tension``, checked to exceed ``base``, or by
+    default 100 times the larger of the two (10^6 N when both are zero)."""
+    lim = getattr(robot, "tension_limits", None)
+    rating = float(np.asarray(lim)[:, 1].max()) if lim is not None else base
+    if max_tension is None:
+        return rating, 100.0 * max(rating, base) if max(rating, base) > 0.0 else 1e6
+    t_max = float(as_finite("max_tension", max_tension, ndim=0))
+    if not t_max > base:
+        raise InvalidInputError(
+            f"max_tension must exceed the lower limits ({base:g} N), got {t_max!r}")
+    return rating, t_max
+
+
 def winch_requirements(
     robot: Robot,
     poses: Any,
@@ -396,15 +412,7 @@ def winch_requirements(
         return ok
 
     base = float(lo.max())
-    lim = getattr(robot, "tension_limits", None)
-    rating = float(np.asarray(lim)[:, 1].max()) if lim is not None else base
-    if max_tension is None:
-        t_max = 100.0 * max(rating, base) if max(rating, base) > 0.0 else 1e6
-    else:
-        t_max = float(as_finite("max_tension", max_tension, ndim=0))
-        if not t_max > base:
-            raise InvalidInputError(
-                f"max_tension must exceed the lower limits ({base:g} N), got {t_max!r}")
+    rating, t_max = _tension_ceiling(robot, base, max_tension)
     # the bracket: doubling from the robot's rating until feasible, up to t_max
     t_lo, t_hi = base, min(max(2.0 * base, rating, 1.0), t_max)
     while not all_feasible(np.full(m, t_hi)):

@@ -669,20 +669,14 @@ def certified_winch_requirements(
     """
     from polycdpr import dynamics, workspace
     from polycdpr.sets.zonotope import Box, Zonotope
-    from polycdpr.sizing import _bisect, _Problem, winch_requirements
+    from polycdpr.sizing import _bisect, _Problem, _tension_ceiling, winch_requirements
+    from polycdpr.workspace import certified as _cert
 
     check_robot("robot", robot, needs=("n", "m", "dp", "jacobian", "wrench_matrix", "pattern"))
     n, m, dp = int(robot.n), int(robot.m), int(robot.dp)
     if rws is not None and accelerations is not None:
         raise InvalidInputError("give rws (static sizing) or accelerations (dynamic), not both")
-    try:
-        lo_r, hi_r = region
-    except (TypeError, ValueError):
-        raise InvalidInputError("region must be a pair (lo, hi) of position arrays") from None
-    lo_r = as_finite("region", lo_r).reshape(-1)
-    hi_r = as_finite("region", hi_r).reshape(-1)
-    if lo_r.shape != (dp,) or hi_r.shape != (dp,) or not (lo_r < hi_r).all():
-        raise InvalidInputError(f"region must be (lo, hi) of length {dp} with lo < hi")
+    lo_r, hi_r = _cert._region(robot, region)
     res_v = float(as_finite("resolution", resolution, ndim=0))
     if not 0.0 < res_v <= 0.1:
         raise InvalidInputError(f"resolution must be in (0, 0.1], got {res_v!r}")
@@ -721,10 +715,7 @@ def certified_winch_requirements(
         speed_s = np.maximum(sp.sampled, samp.peak_speed) if readable else samp.peak_speed
     lo_t = samp.lower
     base = float(lo_t.max())
-    lim = getattr(robot, "tension_limits", None)
-    rating = float(np.asarray(lim)[:, 1].max()) if lim is not None else base
-    t_max = (float(max_tension) if max_tension is not None else
-             100.0 * max(rating, base) if max(rating, base) > 0.0 else 1e6)
+    rating, t_max = _tension_ceiling(robot, base, max_tension)
 
     enclosure = ""
     if accelerations is not None:
