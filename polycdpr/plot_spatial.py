@@ -262,7 +262,7 @@ def plot_margin_map(
     norm, lo, hi = _scale(M)
     lines = None
     if conditions is not None:
-        from polycdpr.plot import _closed_form_region
+        from polycdpr.plot_boundary import _closed_form_region
 
         lines = _closed_form_region("conditions", conditions, xs, ys, (M >= 0.0).T,
                                     orientation)[3]
