@@ -46,7 +46,11 @@ coordinates, against a box ACVS) runs cables outside and the poses of a block
 inside, over contiguous per-block arrays, so that the inner loop is
 straight-line code that vectorises (SIMD square roots and divisions); the
 general path (zonotope or other ellipsoid RTS, or H-polytope ACVS) runs one pose
-at a time.
+at a time.  The hot loop is compiled once per (planar or spatial, box or ball)
+pair, its switches passed as literals, so that no copy of it branches inside.
+The (N, m) results (MRCV, violations) are written cable-major, one contiguous run
+per cable and block: a fresh one is the (N, m) view of an (m, N) array, and a
+sweep lays its own arrays out so, so that the kernel writes them in place.
 
 (Over 600 lines: the hot and the general kernel, their shared inline geometry and
 the one entry that chooses between them stay together.)
@@ -161,69 +165,66 @@ def _column(code: int, a: Array, b: Array, P: Array, rot: Array, k: int, kr: int
 
 
 @numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
-def _radius(kind: int, centred: bool, j0: float, j1: float, j2: float, j3: float, j4: float,
-            j5: float, h6: Array, c6: Array, E: Array) -> tuple[float, float]:
-    """``(J_i c, r_i)``: the centre and half-range of ``J_i t`` over the RTS, for the
-    row ``J_i = (j0, ..., j5)`` (zero-padded): ``|J_i| h`` for a box (kind 0),
-    ``Σ_b ||E_b ∘ J_i||`` for axis-aligned ellipsoids in disjoint coordinates
-    (kind 1: a ball, a product of balls; ``E`` (2, 6) their semi-axes, zero-padded)."""
-    if kind == 0:
-        rad = (abs(j0) * h6[0] + abs(j1) * h6[1] + abs(j2) * h6[2]
-               + abs(j3) * h6[3] + abs(j4) * h6[4] + abs(j5) * h6[5])
-    else:
-        e0 = j0 * E[0, 0]
-        e1 = j1 * E[0, 1]
-        e2 = j2 * E[0, 2]
-        e3 = j3 * E[0, 3]
-        e4 = j4 * E[0, 4]
-        e5 = j5 * E[0, 5]
-        f0 = j0 * E[1, 0]
-        f1 = j1 * E[1, 1]
-        f2 = j2 * E[1, 2]
-        f3 = j3 * E[1, 3]
-        f4 = j4 * E[1, 4]
-        f5 = j5 * E[1, 5]
-        rad = (math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3 + e4 * e4 + e5 * e5)
-               + math.sqrt(f0 * f0 + f1 * f1 + f2 * f2 + f3 * f3 + f4 * f4 + f5 * f5))
-    if centred:
-        return 0.0, rad
-    mid = (j0 * c6[0] + j1 * c6[1] + j2 * c6[2] + j3 * c6[3] + j4 * c6[4] + j5 * c6[5])
-    return mid, rad
-
-
-@numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
-def _box_body(spatial: bool, kind: int, centred: bool, per_pose: bool, L: int, ax: float,
-              ay: float, az: float, px: Array, py: Array, pz: Array, rbx: Array, rby: Array,
-              rbz: Array, h6: Array, c6: Array, E: Array, lo_i: float, hi_i: float, mg: Array,
-              big: Array, sqmin: Array, chk: Array, mr: Array, sl: Array) -> None:
+def _box_body(spatial: bool, kind: int, L: int, ax: float, ay: float, az: float, px: Array,
+              py: Array, pz: Array, rbx: Array, rby: Array, rbz: Array, h6: Array, c6: Array,
+              E: Array, lo_i: float, hi_i: float, mg: Array, big: Array, sqmin: Array,
+              chk: Array, mr: Array, sl: Array) -> None:
     """One cable over the poses of a block: straight-line code over contiguous
-    arrays, so that the loop vectorises.  ``R b_i`` is ``(rbx, rby, rbz)[q]`` per pose
-    or ``[0]`` for all (``per_pose`` False).  ``mr`` receives the cable's MRCV, ``sl``
-    its slack (for the violations mask)."""
+    arrays, so that the loop vectorises.  ``spatial`` and ``kind`` are passed as
+    literals by :func:`_box_cable`, so that every copy of this loop is branch-free.
+
+    ``R b_i`` is ``(rbx, rby, rbz)[q]``; the row is ``J_i = -w_i`` (eq. (6)) with
+    ``w_i = [d; (R b_i) × d]`` (the planar moment is its z-component), and its range
+    over the RTS ``J_i c ± r_i``: ``r_i = |J_i| h`` for a box (kind 0),
+    ``Σ_b ||E_b ∘ J_i||`` for axis-aligned ellipsoids in disjoint coordinates
+    (kind 1: a ball, a product of balls; ``E`` (2, 6) their semi-axes, zero-padded).
+    ``mr`` receives the cable's MRCV, ``sl`` its slack (for the violations mask).
+    A zero centre gives ``J_i c = ±0`` exactly, so the centred case needs no copy."""
     for q in range(L):
-        qr = q if per_pose else 0
-        r0 = rbx[qr]
-        r1 = rby[qr]
+        r0 = rbx[q]
+        r1 = rby[q]
         l0 = (ax - px[q]) - r0
         l1 = (ay - py[q]) - r1
         if spatial:
-            r2 = rbz[qr]
+            r2 = rbz[q]
             l2 = (az - pz[q]) - r2
             sq = l0 * l0 + l1 * l1 + l2 * l2
             inv = 1.0 / math.sqrt(sq)
-            d0 = l0 * inv
-            d1 = l1 * inv
-            d2 = l2 * inv
-            # J_i = -w_i (eq. (6)), w_i = [d; (R b_i) × d]
-            mid, rad = _radius(kind, centred, -d0, -d1, -d2, -(r1 * d2 - r2 * d1),
-                               -(r2 * d0 - r0 * d2), -(r0 * d1 - r1 * d0), h6, c6, E)
+            j0 = -(l0 * inv)
+            j1 = -(l1 * inv)
+            j2 = -(l2 * inv)
+            # -(R b_i) × d = (R b_i) × (-d)
+            j3 = r1 * j2 - r2 * j1
+            j4 = r2 * j0 - r0 * j2
+            j5 = r0 * j1 - r1 * j0
         else:
             sq = l0 * l0 + l1 * l1
             inv = 1.0 / math.sqrt(sq)
-            d0 = l0 * inv
-            d1 = l1 * inv
-            mid, rad = _radius(kind, centred, -d0, -d1, -(r0 * d1 - r1 * d0), 0.0, 0.0, 0.0,
-                               h6, c6, E)
+            j0 = -(l0 * inv)
+            j1 = -(l1 * inv)
+            j2 = r0 * j1 - r1 * j0
+            j3 = 0.0
+            j4 = 0.0
+            j5 = 0.0
+        if kind == 0:
+            rad = (abs(j0) * h6[0] + abs(j1) * h6[1] + abs(j2) * h6[2]
+                   + abs(j3) * h6[3] + abs(j4) * h6[4] + abs(j5) * h6[5])
+        else:
+            e0 = j0 * E[0, 0]
+            e1 = j1 * E[0, 1]
+            e2 = j2 * E[0, 2]
+            e3 = j3 * E[0, 3]
+            e4 = j4 * E[0, 4]
+            e5 = j5 * E[0, 5]
+            f0 = j0 * E[1, 0]
+            f1 = j1 * E[1, 1]
+            f2 = j2 * E[1, 2]
+            f3 = j3 * E[1, 3]
+            f4 = j4 * E[1, 4]
+            f5 = j5 * E[1, 5]
+            rad = (math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3 + e4 * e4 + e5 * e5)
+                   + math.sqrt(f0 * f0 + f1 * f1 + f2 * f2 + f3 * f3 + f4 * f4 + f5 * f5))
+        mid = (j0 * c6[0] + j1 * c6[1] + j2 * c6[2] + j3 * c6[3] + j4 * c6[4] + j5 * c6[5])
         lov = mid - rad
         hiv = mid + rad
         top = max(-lov, hiv)
@@ -236,23 +237,44 @@ def _box_body(spatial: bool, kind: int, centred: bool, per_pose: bool, L: int, a
         chk[q] += rad + abs(mid) + sq  # inf or NaN anywhere stays in it
 
 
+@numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
+def _box_cable(spatial: bool, kind: int, L: int, ax: float, ay: float, az: float, px: Array,
+               py: Array, pz: Array, rbx: Array, rby: Array, rbz: Array, h6: Array,
+               c6: Array, E: Array, lo_i: float, hi_i: float, mg: Array, big: Array,
+               sqmin: Array, chk: Array, mr: Array, sl: Array) -> None:
+    """:func:`_box_body` with its switches as literals: one branch-free loop each."""
+    if spatial:
+        if kind == 0:
+            _box_body(True, 0, L, ax, ay, az, px, py, pz, rbx, rby, rbz, h6, c6, E, lo_i, hi_i,
+                      mg, big, sqmin, chk, mr, sl)
+        else:
+            _box_body(True, 1, L, ax, ay, az, px, py, pz, rbx, rby, rbz, h6, c6, E, lo_i, hi_i,
+                      mg, big, sqmin, chk, mr, sl)
+    elif kind == 0:
+        _box_body(False, 0, L, ax, ay, az, px, py, pz, rbx, rby, rbz, h6, c6, E, lo_i, hi_i,
+                  mg, big, sqmin, chk, mr, sl)
+    else:
+        _box_body(False, 1, L, ax, ay, az, px, py, pz, rbx, rby, rbz, h6, c6, E, lo_i, hi_i,
+                  mg, big, sqmin, chk, mr, sl)
+
+
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind: int,
                       c6: Array, h6: Array, E: Array, lo: Array, hi: Array, rt: float,
                       min_sq: float, acc: float, dmax: float, want_mrcv: bool,
-                      want_viol: bool, margin: Array, verdict: BoolArray, mrcv: Array,
-                      viol: BoolArray, flag: BoolArray) -> None:
+                      want_viol: bool, margin: Array, verdict: BoolArray, mflat: Array,
+                      mS: int, vflat: BoolArray, vS: int, flag: BoolArray) -> None:
     """The hot path (box or coordinate-ellipsoid RTS, box ACVS), poses innermost
-    within a block; every per-pose pass is a loop over contiguous arrays."""
+    within a block; every per-pose pass is a loop over contiguous arrays.
+
+    The MRCV and the violations mask are written cable-major: entry (k, i) at
+    ``mflat[i * mS + k]`` (``vflat[i * vS + k]``), so that each cable's loop stores
+    one contiguous run (a pose-major (N, m) store is a transpose per block)."""
     N = P.shape[0]
     m = a.shape[0]
     spatial = code >= 2
     turning = code == 1 or code == 3
     per_pose = turning and rot.shape[0] > 1
-    centred = True
-    for j in range(6):
-        if c6[j] != 0.0:
-            centred = False
     nblocks = (N + BLOCK - 1) // BLOCK
     for blk in numba.prange(nblocks):
         start = blk * BLOCK
@@ -279,22 +301,18 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
                 Rs[1, q] = math.sin(rot[kr, 0])
         rbx = np.empty(L)
         rby = np.empty(L)
-        rbz = np.empty(L)
+        rbz = np.zeros(L)
         mg = np.full(L, np.inf)
         big = np.full(L, dmax)
         sqmin = np.full(L, np.inf)
         chk = np.zeros(L)
-        mr_blk = np.empty((m, L))
-        sl_blk = np.empty((m, L))
+        scratch = np.empty(L)  # the MRCV of a cable when it is not asked for
+        sl_blk = np.empty((m if want_viol else 1, L))
         for i in range(m):
             b0 = b[i, 0]
             b1 = b[i, 1]
             b2 = b[i, 2] if spatial else 0.0
-            if not turning:
-                rbx[0] = b0
-                rby[0] = b1
-                rbz[0] = b2
-            elif per_pose:
+            if per_pose:
                 # R b_i, the rows of R times b_i as the robot model forms them
                 if code == 3:
                     for q in range(L):
@@ -305,17 +323,27 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
                     for q in range(L):
                         rbx[q] = b0 * Rs[0, q] - b1 * Rs[1, q]
                         rby[q] = b0 * Rs[1, q] + b1 * Rs[0, q]
-            elif code == 3:
-                rbx[0] = Rs[0, 0] * b0 + Rs[1, 0] * b1 + Rs[2, 0] * b2
-                rby[0] = Rs[3, 0] * b0 + Rs[4, 0] * b1 + Rs[5, 0] * b2
-                rbz[0] = Rs[6, 0] * b0 + Rs[7, 0] * b1 + Rs[8, 0] * b2
             else:
-                rbx[0] = b0 * Rs[0, 0] - b1 * Rs[1, 0]
-                rby[0] = b0 * Rs[1, 0] + b1 * Rs[0, 0]
+                # one R b_i for the block, broadcast: the loop reads it as it reads
+                # a per-pose one (one copy of the loop, no per-pose branch)
+                if not turning:
+                    r0, r1, r2 = b0, b1, b2
+                elif code == 3:
+                    r0 = Rs[0, 0] * b0 + Rs[1, 0] * b1 + Rs[2, 0] * b2
+                    r1 = Rs[3, 0] * b0 + Rs[4, 0] * b1 + Rs[5, 0] * b2
+                    r2 = Rs[6, 0] * b0 + Rs[7, 0] * b1 + Rs[8, 0] * b2
+                else:
+                    r0 = b0 * Rs[0, 0] - b1 * Rs[1, 0]
+                    r1 = b0 * Rs[1, 0] + b1 * Rs[0, 0]
+                    r2 = 0.0
+                rbx[:] = r0
+                rby[:] = r1
+                rbz[:] = r2
             az = a[i, 2] if spatial else 0.0
-            _box_body(spatial, kind, centred, per_pose, L, a[i, 0], a[i, 1], az, px, py, pz,
-                      rbx, rby, rbz, h6, c6, E, lo[i], hi[i], mg, big, sqmin, chk, mr_blk[i],
-                      sl_blk[i])
+            mr = mflat[i * mS + start:i * mS + start + L] if want_mrcv else scratch
+            _box_cable(spatial, kind, L, a[i, 0], a[i, 1], az, px, py, pz, rbx, rby, rbz, h6,
+                       c6, E, lo[i], hi[i], mg, big, sqmin, chk, mr,
+                       sl_blk[i if want_viol else 0])
         nthr = np.empty(L)  # -rt * scale: a slack below it is a violation
         near = np.empty(L)  # accuracy * scale: the rounding a verdict must clear
         for q in range(L):
@@ -330,28 +358,21 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             # on the other side of the threshold: the numpy path decides (or raises)
             flag[k] = ((not (sqmin[q] > min_sq)) | (not math.isfinite(chk[q]))
                        | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale))
-        if want_mrcv:
-            for q in range(L):
-                for i in range(m):
-                    mrcv[start + q, i] = mr_blk[i, q]
         if want_viol:
-            # cable i is broken when its slack is below -thr (the numpy mask); a
-            # slack within the rounding of -thr is left to the numpy path
+            # cable i is broken when its slack is below -thr (the numpy mask; on a
+            # feasible pose every slack is >= the margin >= -thr); a slack within
+            # the rounding of -thr is left to the numpy path (on a feasible pose
+            # it puts the margin there too, which is flagged already)
+            gap = np.full(L, np.inf)  # the least |slack + thr| over the cables
+            for i in range(m):
+                row = vflat[i * vS + start:i * vS + start + L]
+                sl = sl_blk[i]
+                for q in range(L):
+                    dq = sl[q] - nthr[q]
+                    row[q] = dq < 0.0
+                    gap[q] = min(gap[q], abs(dq))
             for q in range(L):
-                t = nthr[q]
-                if mg[q] >= t:
-                    # feasible: every slack is >= the margin >= -thr, and a slack
-                    # within the rounding of -thr puts the margin there (flagged)
-                    for i in range(m):
-                        viol[start + q, i] = False
-                    continue
-                r = near[q]
-                close = False
-                for i in range(m):
-                    s = sl_blk[i, q]
-                    viol[start + q, i] = s < t
-                    close |= abs(s - t) <= r
-                flag[start + q] |= close
+                flag[start + q] |= gap[q] <= near[q]
 
 
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
@@ -359,8 +380,8 @@ def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                   c: Array, h: Array, G: Array, zono: bool, ell: bool, Lall: Array,
                   boff: NDArray[np.int64], box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
                   rt: float, min_sq: float, acc: float, dmax: float,
-                  want_mrcv: bool, margin: Array, verdict: BoolArray, mrcv: Array,
-                  flag: BoolArray) -> None:
+                  want_mrcv: bool, margin: Array, verdict: BoolArray, mflat: Array,
+                  mS: int, flag: BoolArray) -> None:
     N = P.shape[0]
     m = a.shape[0]
     R = C.shape[0]
@@ -426,7 +447,7 @@ def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                 mr = max(-lov[i], hiv[i])
                 chk += abs(mid) + rad + sq
                 if want_mrcv:
-                    mrcv[k, i] = mr
+                    mflat[i * mS + k] = mr
                 if box_acvs and mr > big:
                     big = mr
             if box_acvs:
@@ -577,6 +598,49 @@ def coordinate_ellipsoids(Ls: Sequence[Array], n: int) -> Array | None:
     return E
 
 
+class _CableMajor:
+    """An (N, m) result the kernels write cable-major: entry (k, i) at
+    ``flat[i * stride + k]``.
+
+    An array given by the caller whose columns are contiguous (``strides[0]`` one
+    item, as ``np.empty((m, N)).T`` or a row range of it) is written in place
+    through a flat view of its memory; any other is filled from a cable-major
+    buffer by :meth:`finish`.  Without one, the result is a fresh ``(m, N)``
+    buffer seen as (N, m).
+    """
+
+    def __init__(self, given: NDArray[Any] | None, N: int, m: int, dtype: Any, name: str,
+                 wanted: bool) -> None:
+        self.target: NDArray[Any] | None = None
+        if given is not None:
+            if not isinstance(given, np.ndarray) or given.shape != (N, m) \
+                    or given.dtype != dtype or not given.flags.writeable:
+                raise InvalidInputError(
+                    f"{name} must be a writeable ({N}, {m}) {np.dtype(dtype).name} array")
+            size = given.itemsize
+            st0, st1 = given.strides
+            if N > 1 and m > 1 and st0 == size and st1 % size == 0 and st1 >= N * size:
+                self.stride = st1 // size
+                self.flat = np.lib.stride_tricks.as_strided(
+                    given, shape=((m - 1) * self.stride + N,), strides=(size,))
+                self.result = given
+                return
+            self.target = given
+        rows = (m, N) if wanted else (0, 0)
+        buf = np.empty(rows, dtype=dtype)
+        self.flat = buf.reshape(-1)
+        self.stride = N
+        self.result = buf.T if self.target is None else self.target
+        self._buf = buf
+
+    def finish(self) -> NDArray[Any]:
+        """The (N, m) result, copied into the caller's array where it was not written
+        in place."""
+        if self.target is not None:
+            self.target[...] = self._buf.T
+        return self.result
+
+
 def twist_margins(
     exit_points: Array,
     attachment_points: Array,
@@ -633,15 +697,19 @@ def twist_margins(
         per-cable violations mask of the numpy path (cable i broken: its slack
         below ``-rt * scale``); a pose where a cable's slack is within
         ``accuracy * scale`` of that is flagged.  Its rows are unspecified on
-        flagged poses.
+        flagged poses.  Any layout; one whose columns are contiguous (``strides[0]``
+        one item, e.g. ``np.empty((m, N), bool).T``) is written in place, any other
+        through a copy.
     out : (margin (N,), verdict (N,), fallback (N,)), optional
         Contiguous float64, bool, bool arrays to write the results into.
     mrcv_out : (N, m) float64 array, optional
-        With ``want_mrcv``: the array the MRCV is written into.
+        With ``want_mrcv``: the array the MRCV is written into (any layout, as
+        ``violations_out``).
 
     Returns
     -------
     margin (N,), verdict (N,), mrcv (N, m) or None, fallback (N,)
+        A fresh MRCV is cable-major: the (N, m) view of an (m, N) array.
 
     Algorithm
     ---------
@@ -705,22 +773,14 @@ def twist_margins(
         margin = np.empty(N)
         verdict = np.empty(N, dtype=np.bool_)
         flag = np.empty(N, dtype=np.bool_)
-    if want_mrcv and mrcv_out is not None:
-        if mrcv_out.shape != (N, m) or mrcv_out.dtype != np.float64 \
-                or not mrcv_out.flags.c_contiguous:
-            raise InvalidInputError(f"mrcv_out must be a contiguous ({N}, {m}) float64 array")
-        mrcv = mrcv_out
-    else:
-        mrcv = np.empty((N, m)) if want_mrcv else np.empty((0, m))
     hot = acvs_box is not None and (rts_half_widths is not None or E is not None)
     want_viol = violations_out is not None
     if want_viol and not hot:
         raise InvalidInputError(
             "violations_out needs a box ACVS and a box or coordinate-ball RTS")
-    if violations_out is not None and (violations_out.shape != (N, m)
-                                       or violations_out.dtype != np.bool_):
-        raise InvalidInputError(f"violations_out must be a ({N}, {m}) bool array")
-    viol = violations_out if violations_out is not None else np.empty((0, m), dtype=np.bool_)
+    mrcv = _CableMajor(mrcv_out if want_mrcv else None, N, m, np.float64, "mrcv_out",
+                       want_mrcv)
+    viol = _CableMajor(violations_out, N, m, np.bool_, "violations_out", want_viol)
     if hot:
         c6 = np.zeros(6)
         h6 = np.zeros(6)
@@ -729,13 +789,15 @@ def twist_margins(
         _twist_box_kernel(code, a, b, P, rot, 0 if E is None else 1, c6, h6,
                           np.zeros((2, 6)) if E is None else E, lo, hi, float(rt),
                           float(min_length) ** 2, float(accuracy), max(dmax, _TINY),
-                          bool(want_mrcv), want_viol, margin, verdict, mrcv, viol, flag)
+                          bool(want_mrcv), want_viol, margin, verdict, mrcv.flat, mrcv.stride,
+                          viol.flat, viol.stride, flag)
     else:
         _twist_kernel(code, n, a, b, P, rot, c, h, G, zono, ell, Lall, boff,
                       acvs_box is not None, lo, hi, C, d, float(rt), float(min_length) ** 2,
                       float(accuracy), max(dmax, _TINY), bool(want_mrcv), margin, verdict,
-                      mrcv, flag)
-    return margin, verdict, (mrcv if want_mrcv else None), flag
+                      mrcv.flat, mrcv.stride, flag)
+    viol.finish()
+    return margin, verdict, mrcv.finish() if want_mrcv else None, flag
 
 
 def warm_up() -> None:

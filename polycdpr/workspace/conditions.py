@@ -267,10 +267,11 @@ def _kernel_poses(robot: Any, positions: Any, orientation: Any,
     return _KernelPoses(robot, P, orient, batched, min_length)
 
 
-def _fits(a: Any, shape: tuple[int, ...], dtype: Any) -> Any:
-    """``a`` when it is a writeable contiguous array of that shape and dtype, else None."""
+def _fits(a: Any, shape: tuple[int, ...], dtype: Any, contiguous: bool = True) -> Any:
+    """``a`` when it is a writeable array of that shape and dtype (and contiguous, if
+    asked), else None."""
     if isinstance(a, np.ndarray) and a.shape == shape and a.dtype == dtype \
-            and a.flags.c_contiguous and a.flags.writeable:
+            and (a.flags.c_contiguous or not contiguous) and a.flags.writeable:
         return a
     return None
 
@@ -515,9 +516,12 @@ class TwistCondition:
                 _fits(sink.get("feasible"), (N,), np.bool_), np.empty(N, dtype=bool))
         viol = None
         if plan.mask:
-            viol = _fits(sink.get("violations"), (N, m), np.bool_)
-            viol = np.empty((N, m), dtype=bool) if viol is None else viol
-        mrcv_out = _fits(sink.get("mrcv"), (N, m), np.float64) if self.mrcv else None
+            # the kernel writes (N, m) results cable-major (in place into the
+            # sweep's arrays, which are laid out so)
+            viol = _fits(sink.get("violations"), (N, m), np.bool_, contiguous=False)
+            viol = np.empty((m, N), dtype=bool).T if viol is None else viol
+        mrcv_out = _fits(sink.get("mrcv"), (N, m), np.float64, contiguous=False) \
+            if self.mrcv else None
         margin, feasible, mrcv, fallback = _kernels.twist_margins(
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
             poses.orientation, plan.c, rt=plan.rt, min_length=plan.min_length,

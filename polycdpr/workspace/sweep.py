@@ -168,6 +168,24 @@ def _same(a: Any, b: Any) -> bool:
             and a.__array_interface__["data"][0] == b.__array_interface__["data"][0])
 
 
+def _empty_like_rows(value: NDArray[Any], n: int) -> NDArray[Any]:
+    """An uninitialised array of ``n`` rows shaped and laid out as ``value``'s rows: a
+    cable-major (N, m) chunk (columns contiguous, as the fused kernels write it)
+    gets a cable-major whole, so that later chunks are written into it in place."""
+    if value.ndim == 2 and value.shape[0] > 1 and value.shape[1] > 1 \
+            and value.strides[0] == value.itemsize:
+        return np.empty((value.shape[1], n), dtype=value.dtype).T
+    return np.empty((n, *value.shape[1:]), dtype=value.dtype)
+
+
+def _owns(value: NDArray[Any]) -> bool:
+    """Whether ``value`` is the whole of its memory: its own array, or a view of all
+    of one (the (N, m) view of a cable-major (m, N) array)."""
+    base = value.base
+    return base is None or (isinstance(base, np.ndarray) and base.base is None
+                            and base.nbytes == value.nbytes)
+
+
 def _put(target: NDArray[Any], rows: slice, value: Any) -> None:
     view = target[rows]
     if not _same(view, value):
@@ -191,10 +209,10 @@ class _Out:
         for key, value in (extra or {}).items():
             value = np.asarray(value)
             if key not in self.metrics:
-                if rows.start == 0 and value.shape[:1] == (n,) and value.base is None:
+                if rows.start == 0 and value.shape[:1] == (n,) and _owns(value):
                     self.metrics[key] = value  # one chunk for all: its own array, no copy
                     continue
-                self.metrics[key] = np.empty((n, *value.shape[1:]), dtype=value.dtype)
+                self.metrics[key] = _empty_like_rows(value, n)
             _put(self.metrics[key], rows, value)
 
     def sink(self, rows: slice) -> dict[str, NDArray[Any]]:
@@ -215,7 +233,7 @@ class _Out:
         if v is not None and self.violation_rows is None and rows.start == 0 \
                 and n > rows.stop and not self.violations:
             # a local sweep keeps one mask for all chunks (no concatenation at the end)
-            self.violation_rows = np.empty((n, *np.shape(v)[1:]), dtype=bool)
+            self.violation_rows = _empty_like_rows(np.asarray(v, dtype=bool), n)
         buf = self.violation_rows
         if buf is not None and v is not None and np.shape(v) == buf[rows].shape:
             _put(buf, rows, v)
@@ -227,7 +245,8 @@ class _Out:
     def finish(self) -> None:
         """Replace the chunks' views of the one mask by the mask itself."""
         buf = self.violation_rows
-        parts = [v for v in self.violations if v is not None and v.base is buf]
+        owner = None if buf is None else buf if buf.base is None else buf.base
+        parts = [v for v in self.violations if v is not None and v.base is owner]
         if buf is not None and parts and len(parts) == len(self.violations) \
                 and sum(v.shape[0] for v in parts) == buf.shape[0]:
             self.violations = [buf]

@@ -281,6 +281,78 @@ def test_twist_kernel_without_mrcv_and_bad_arguments() -> None:
                         rt=RT, min_length=1e-9, violations_out=np.empty((2, 3), dtype=bool))
 
 
+def _hot_call(robot: CableRobot, P: Any, orient: Any, **kw: Any) -> Any:
+    lim = np.asarray(robot.velocity_limits)
+    return K.twist_margins(robot.exit_points, robot.attachment_points, robot.motion_pattern, P,
+                           orient, np.zeros(robot.n), rts_half_widths=np.full(robot.n, 0.9),
+                           acvs_box=(lim[:, 0], lim[:, 1]), rt=RT,
+                           min_length=_min_length(robot), **kw)
+
+
+@pytest.mark.parametrize("general", [False, True])
+def test_twist_kernel_writes_results_of_any_layout(general: bool) -> None:
+    # the MRCV and the mask are the same in a fresh (cable-major) array, a caller's
+    # cable-major one (written in place, also a row range of a bigger one), a
+    # C-ordered one (through a copy) and a strided one
+    robot = load_robot("cogiro")
+    P, R = _poses(robot, 700, np.random.default_rng(41), True)
+    N, m = P.shape[0], robot.m
+    kw: dict[str, Any] = {"want_mrcv": True}
+    if general:  # the per-pose kernel (a zonotope RTS): the MRCV only
+        ref = K.twist_margins(robot.exit_points, robot.attachment_points, "3R3T", P, R,
+                              np.zeros(6), rts_generators=np.eye(6) * 0.3,
+                              acvs_box=tuple(np.asarray(robot.velocity_limits).T), rt=RT,
+                              min_length=_min_length(robot), **kw)
+    else:
+        kw["violations_out"] = np.empty((N, m), dtype=bool)
+        ref = _hot_call(robot, P, R, **kw)
+        assert ref[2] is not None
+        assert ref[2].strides[0] == 8 and not ref[2].flags.c_contiguous  # cable-major
+        ref_viol = kw["violations_out"].copy()
+        assert ref_viol.any() and not ref_viol.all(), "a test that can fail"
+    assert ref[2] is not None
+    big_m = np.full((m, N + 50), np.nan)
+    big_v = np.ones((m, N + 50), dtype=bool)
+    layouts = [
+        (np.full((m, N), np.nan).T, np.ones((m, N), dtype=bool).T, True),
+        (big_m[:, 20:20 + N].T, big_v[:, 20:20 + N].T, True),
+        (np.full((N, m), np.nan), np.ones((N, m), dtype=bool), False),
+        (np.full((N, 2 * m), np.nan)[:, ::2], np.ones((N, 2 * m), dtype=bool)[:, ::2], False),
+    ]
+    for mo, vo, in_place in layouts:
+        extra = {} if general else {"violations_out": vo}
+        got = K.twist_margins(robot.exit_points, robot.attachment_points, "3R3T", P, R,
+                              np.zeros(6), rts_generators=np.eye(6) * 0.3,
+                              acvs_box=tuple(np.asarray(robot.velocity_limits).T), rt=RT,
+                              min_length=_min_length(robot), want_mrcv=True, mrcv_out=mo) \
+            if general else _hot_call(robot, P, R, want_mrcv=True, mrcv_out=mo, **extra)
+        assert got[2] is mo
+        np.testing.assert_array_equal(mo, ref[2])
+        np.testing.assert_array_equal(got[0], ref[0])
+        if not general:
+            np.testing.assert_array_equal(vo, ref_viol)
+        # written through a flat view of the caller's memory, or through a copy
+        assert (K._CableMajor(mo, N, m, np.float64, "mrcv_out", True).target is None) \
+            == in_place
+    # the columns of the bigger arrays beside the row range are untouched
+    assert np.isnan(big_m[:, :20]).all() and np.isnan(big_m[:, 20 + N:]).all()
+    if not general:
+        assert big_v[:, :20].all() and big_v[:, 20 + N:].all()
+
+
+def test_twist_kernel_refuses_bad_output_arrays() -> None:
+    robot = load_robot("cogiro")
+    P, R = _poses(robot, 5, np.random.default_rng(2), False)
+    ro = np.empty((8, 5)).T
+    ro.flags.writeable = False
+    for bad in (np.empty((5, 7)), np.empty((5, 8), dtype=np.float32), ro, [[0.0] * 8] * 5):
+        with pytest.raises(InvalidInputError, match="mrcv_out"):
+            _hot_call(robot, P, R, want_mrcv=True, mrcv_out=bad)
+    for badv in (np.empty((5, 8), dtype=np.int8), np.empty((8, 5), dtype=bool)):
+        with pytest.raises(InvalidInputError, match="violations_out"):
+            _hot_call(robot, P, R, violations_out=badv)
+
+
 # --------------------------------------------------------------------------- wrench
 
 

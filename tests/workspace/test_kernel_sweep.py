@@ -11,6 +11,7 @@ sweep that quietly took the numpy path fails.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Iterator
 from typing import Any
 
@@ -260,3 +261,37 @@ def test_wrench_kernel_agrees_with_capacity_margin_on_a_sweep(counts: dict[str, 
                                  cog.gravity_wrench(P))
     np.testing.assert_array_less(np.abs(ws.margin - ref),
                                  AGREE * _wrench_scale(cog, P, None, rws, cog.gravity_wrench(P)))
+
+
+def test_chunks_are_written_into_the_sweeps_own_arrays(monkeypatch: pytest.MonkeyPatch) -> None:
+    # after the first chunk, the kernel writes each chunk's MRCV and mask straight
+    # into the sweep's (cable-major) arrays, and the whole equals the numpy sweep
+    cog = load_robot("cogiro")
+    P, R = _poses(cog, 3 * N, np.random.default_rng(8), True)
+    rts = _rts_for(cog, P, R, Box(-np.ones(6), np.ones(6)),
+                   Box(*np.asarray(cog.velocity_limits).T))
+    given: list[tuple[Any, Any]] = []
+    real = _kernels.twist_margins
+
+    def spy(*args: Any, **kw: Any) -> Any:
+        given.append((kw.get("mrcv_out"), kw.get("violations_out")))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(_kernels, "twist_margins", spy)
+    monkeypatch.setattr(importlib.import_module("polycdpr.workspace.sweep"), "KERNEL_CHUNK", N)
+    fast = workspace.sweep(cog, (P, R), workspace.twist_condition(rts), chunk_size=N)
+    slow = workspace.sweep(cog, (P, R), workspace.twist_condition(rts, use_kernels=False),
+                           chunk_size=N)
+    assert len(given) == 3
+    assert given[0][0] is None  # the first chunk's own arrays become the sweep's
+    assert fast.mrcv is not None and fast.violations is not None
+    for mo, vo in given[1:]:
+        assert mo is not None and vo is not None
+        assert np.shares_memory(mo, fast.mrcv) and np.shares_memory(vo, fast.violations)
+        assert mo.strides[0] == mo.itemsize and vo.strides[0] == vo.itemsize
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    assert slow.feasible.any() and not slow.feasible.all()
+    np.testing.assert_array_equal(fast.violations, slow.violations)
+    assert slow.mrcv is not None
+    np.testing.assert_allclose(fast.mrcv, slow.mrcv, rtol=0.0, atol=AGREE)
+    np.testing.assert_allclose(fast.margin, slow.margin, rtol=0.0, atol=AGREE)
