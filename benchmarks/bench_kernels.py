@@ -401,7 +401,7 @@ def main() -> None:
     parser.add_argument("--poses", type=int, default=1_000_000)
     parser.add_argument("--big", action="store_true", help="also 10^7 positions")
     parser.add_argument("--wrench-poses", type=int, default=64_000)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--no-ball", action="store_true", help="skip the ball-RTS sweep")
     parser.add_argument("--no-wrench", action="store_true", help="skip the WFW section")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)

@@ -426,7 +426,11 @@ def sweep(
             for c, w in zip(conds, in_place, strict=True)):
         # with a progress report, still about 100 steps
         big = max(chunk, KERNEL_CHUNK if update is None else min(KERNEL_CHUNK, -(-N // 100)))
-        chunks = [slice(s, min(s + big, N)) for s in range(0, N, big)]
+        # a first chunk of the usual size when more than one big one follows: the
+        # sweep takes its arrays' shapes and layout from it, and the big chunks are
+        # then written into them in place (only the small one is copied)
+        first = min(chunk, N) if N > big else N
+        chunks = [slice(0, first)] + [slice(s, min(s + big, N)) for s in range(first, N, big)]
     try:
         for rows in chunks:
             P, ori = ps.chunk(rows)

@@ -264,25 +264,27 @@ def test_wrench_kernel_agrees_with_capacity_margin_on_a_sweep(counts: dict[str, 
 
 
 def test_chunks_are_written_into_the_sweeps_own_arrays(monkeypatch: pytest.MonkeyPatch) -> None:
-    # after the first chunk, the kernel writes each chunk's MRCV and mask straight
-    # into the sweep's (cable-major) arrays, and the whole equals the numpy sweep
+    # a first chunk of chunk_size poses, then big ones (KERNEL_CHUNK), each written
+    # straight into the sweep's (cable-major) arrays; the whole is the numpy sweep
     cog = load_robot("cogiro")
     P, R = _poses(cog, 3 * N, np.random.default_rng(8), True)
     rts = _rts_for(cog, P, R, Box(-np.ones(6), np.ones(6)),
                    Box(*np.asarray(cog.velocity_limits).T))
     given: list[tuple[Any, Any]] = []
+    sizes: list[int] = []
     real = _kernels.twist_margins
 
     def spy(*args: Any, **kw: Any) -> Any:
         given.append((kw.get("mrcv_out"), kw.get("violations_out")))
+        sizes.append(len(args[3]))
         return real(*args, **kw)
 
     monkeypatch.setattr(_kernels, "twist_margins", spy)
-    monkeypatch.setattr(importlib.import_module("polycdpr.workspace.sweep"), "KERNEL_CHUNK", N)
+    monkeypatch.setattr(importlib.import_module("polycdpr.workspace.sweep"), "KERNEL_CHUNK", 2 * N)
     fast = workspace.sweep(cog, (P, R), workspace.twist_condition(rts), chunk_size=N)
     slow = workspace.sweep(cog, (P, R), workspace.twist_condition(rts, use_kernels=False),
                            chunk_size=N)
-    assert len(given) == 3
+    assert sizes == [N, 2 * N]
     assert given[0][0] is None  # the first chunk's own arrays become the sweep's
     assert fast.mrcv is not None and fast.violations is not None
     for mo, vo in given[1:]:
