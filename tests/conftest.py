@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -42,3 +45,29 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.path.name in _INTEGRATION:
             item.add_marker(pytest.mark.slow)
+
+
+def _random_poses(robot: Any, n: int, rng: np.random.Generator, batched: bool
+                  ) -> tuple[np.ndarray, Any]:
+    """``n`` positions uniform in the robot's workspace (or frame) box and an
+    orientation for its motion pattern: one per pose (``batched``) or one for all;
+    angles within ±0.5 rad, rotation vectors of about 0.25 rad per axis."""
+    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
+    lo, hi = np.asarray(bounds, dtype=float).T
+    P = lo + (hi - lo) * rng.random((n, robot.dp))
+    kind = robot.pattern.orientation
+    if kind == "angle":
+        return P, (rng.uniform(-0.5, 0.5, n) if batched else 0.3)
+    if kind == "rotation":
+        from scipy.spatial.transform import Rotation
+
+        if batched:
+            return P, Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.25).as_matrix()
+        return P, Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    return P, None
+
+
+@pytest.fixture
+def random_poses() -> Callable[..., tuple[np.ndarray, Any]]:
+    """:func:`_random_poses`: random poses of a robot, as the kernel tests draw them."""
+    return _random_poses

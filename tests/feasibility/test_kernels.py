@@ -16,11 +16,11 @@ kernel cannot decide (zero-length cables, overflow, rank-deficient wrench matric
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 from polycdpr import feasibility, tolerance, twist, wrench
 from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
@@ -38,20 +38,6 @@ PATTERNS = ("2T", "1R2T", "3T", "3R3T")
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def _poses(robot: CableRobot, N: int, rng: np.random.Generator, batched: bool) -> tuple[Any, Any]:
-    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
-    lo, hi = np.asarray(bounds, dtype=float).T
-    P = lo + (hi - lo) * rng.random((N, robot.dp))
-    kind = robot.pattern.orientation
-    if kind == "angle":
-        return P, (rng.uniform(-0.5, 0.5, N) if batched else 0.3)
-    if kind == "rotation":
-        if batched:
-            return P, Rotation.from_rotvec(rng.normal(size=(N, 3)) * 0.25).as_matrix()
-        return P, Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
-    return P, None
 
 
 def _min_length(robot: CableRobot) -> float:
@@ -170,10 +156,11 @@ def _rts_sets(n: int, rng: np.random.Generator) -> list[Any]:
 
 @pytest.mark.parametrize("name", list_robots())
 @pytest.mark.parametrize("batched", [False, True])
-def test_twist_kernel_matches_numpy_on_bundled_robots(name: str, batched: bool) -> None:
+def test_twist_kernel_matches_numpy_on_bundled_robots(name: str, batched: bool,
+                                                      random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(1)
-    P, orient = _poses(robot, 400, rng, batched)
+    P, orient = random_poses(robot, 400, rng, batched)
     lim = np.asarray(robot.velocity_limits)
     for acvs in (Box(lim[:, 0], lim[:, 1]), _acvs_polytope(robot.m, rng)):
         for rts in _rts_sets(robot.n, rng):
@@ -183,10 +170,11 @@ def test_twist_kernel_matches_numpy_on_bundled_robots(name: str, batched: bool) 
 
 @pytest.mark.parametrize("pattern", PATTERNS)
 @pytest.mark.parametrize("seed", range(3))
-def test_twist_kernel_matches_numpy_on_random_robots(pattern: str, seed: int) -> None:
+def test_twist_kernel_matches_numpy_on_random_robots(pattern: str, seed: int,
+                                                     random_poses: Callable[..., Any]) -> None:
     rng = np.random.default_rng(100 + seed)
     robot = _random_robot(pattern, int(rng.integers(robot_min(pattern), 9)), rng)
-    P, orient = _poses(robot, 300, rng, batched=True)
+    P, orient = random_poses(robot, 300, rng, batched=True)
     P *= 0.5  # inside the frame
     lim = np.asarray(robot.velocity_limits)
     for acvs in (Box(lim[:, 0], lim[:, 1]), _acvs_polytope(robot.m, rng)):
@@ -218,12 +206,12 @@ def test_twist_kernel_on_a_face_of_the_frame_and_collinear_cables() -> None:
     assert not fb.any()
 
 
-def test_twist_kernel_agrees_or_flags_at_the_threshold() -> None:
+def test_twist_kernel_agrees_or_flags_at_the_threshold(random_poses: Callable[..., Any]) -> None:
     # an RTS scaled to the twist capacity of pose 0: its margin there is 0 up to
     # rounding, where only an exact verdict or a flag is acceptable
     robot = load_robot("cogiro")
     rng = np.random.default_rng(5)
-    P, orient = _poses(robot, 64, rng, batched=True)
+    P, orient = random_poses(robot, 64, rng, batched=True)
     lim = np.asarray(robot.velocity_limits)
     acvs = Box(lim[:, 0], lim[:, 1])
     base = Box(-np.ones(6), np.ones(6))
@@ -290,12 +278,13 @@ def _hot_call(robot: CableRobot, P: Any, orient: Any, **kw: Any) -> Any:
 
 
 @pytest.mark.parametrize("general", [False, True])
-def test_twist_kernel_writes_results_of_any_layout(general: bool) -> None:
+def test_twist_kernel_writes_results_of_any_layout(general: bool,
+                                                   random_poses: Callable[..., Any]) -> None:
     # the MRCV and the mask are the same in a fresh (cable-major) array, a caller's
     # cable-major one (written in place, also a row range of a bigger one), a
     # C-ordered one (through a copy) and a strided one
     robot = load_robot("cogiro")
-    P, R = _poses(robot, 700, np.random.default_rng(41), True)
+    P, R = random_poses(robot, 700, np.random.default_rng(41), True)
     N, m = P.shape[0], robot.m
     kw: dict[str, Any] = {"want_mrcv": True}
     if general:  # the per-pose kernel (a zonotope RTS): the MRCV only
@@ -340,9 +329,9 @@ def test_twist_kernel_writes_results_of_any_layout(general: bool) -> None:
         assert big_v[:, :20].all() and big_v[:, 20 + N:].all()
 
 
-def test_twist_kernel_refuses_bad_output_arrays() -> None:
+def test_twist_kernel_refuses_bad_output_arrays(random_poses: Callable[..., Any]) -> None:
     robot = load_robot("cogiro")
-    P, R = _poses(robot, 5, np.random.default_rng(2), False)
+    P, R = random_poses(robot, 5, np.random.default_rng(2), False)
     ro = np.empty((8, 5)).T
     ro.flags.writeable = False
     for bad in (np.empty((5, 7)), np.empty((5, 8), dtype=np.float32), ro, [[0.0] * 8] * 5):
@@ -367,7 +356,6 @@ def _wrench_kernel(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box,
         rws_size=req.size(), external_wrench=we, rt=RT, min_length=_min_length(robot),
         violations_out=viol,
     )
-
 
 
 def _check_wrench(robot: CableRobot, P: Any, orient: Any, rws: Any, tens: Box, we: Any,
@@ -423,10 +411,11 @@ def _wrench_sets(robot: CableRobot, rng: np.random.Generator) -> tuple[list[Any]
 
 @pytest.mark.parametrize("name", list_robots())
 @pytest.mark.parametrize("batched", [False, True])
-def test_wrench_kernel_matches_numpy_on_bundled_robots(name: str, batched: bool) -> None:
+def test_wrench_kernel_matches_numpy_on_bundled_robots(name: str, batched: bool,
+                                                       random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(2)
-    P, orient = _poses(robot, 300, rng, batched)
+    P, orient = random_poses(robot, 300, rng, batched)
     rws_sets, tens = _wrench_sets(robot, rng)
     we = robot.gravity_wrench(P, orient) if robot.mass is not None else None
     for rws in rws_sets:
@@ -446,11 +435,12 @@ def test_wrench_kernel_matches_numpy_on_bundled_robots(name: str, batched: bool)
 
 @pytest.mark.parametrize("pattern", PATTERNS)
 @pytest.mark.parametrize("seed", range(3))
-def test_wrench_kernel_matches_numpy_on_random_robots(pattern: str, seed: int) -> None:
+def test_wrench_kernel_matches_numpy_on_random_robots(pattern: str, seed: int,
+                                                      random_poses: Callable[..., Any]) -> None:
     rng = np.random.default_rng(200 + seed)
     m = {"2T": 4, "1R2T": 5, "3T": 5, "3R3T": (7, 8, 9)[seed]}[pattern]
     robot = _random_robot(pattern, m, rng)
-    P, orient = _poses(robot, 200, rng, batched=True)
+    P, orient = random_poses(robot, 200, rng, batched=True)
     P *= 0.4
     rws_sets, tens = _wrench_sets(robot, rng)
     we = rng.normal(size=robot.n) * 20.0
@@ -509,13 +499,14 @@ def test_wrench_kernel_bad_arguments() -> None:
                               violations_out=bad)
 
 
-def test_wrench_kernel_with_a_fixed_tension_and_a_flat_rws() -> None:
+def test_wrench_kernel_with_a_fixed_tension_and_a_flat_rws(
+        random_poses: Callable[..., Any]) -> None:
     # a cable whose tension is fixed (lo == hi) is no generator of the AWS (it only
     # shifts its centre); an RWS box with a zero half-width has fewer generators
     # than DOF (the kernel's general RWS sum, not its box shortcut)
     robot = load_robot("cogiro")
     rng = np.random.default_rng(7)
-    P, orient = _poses(robot, 200, rng, batched=True)
+    P, orient = random_poses(robot, 200, rng, batched=True)
     lo = np.full(8, 100.0)
     hi = np.full(8, 5000.0)
     hi[3] = lo[3] = 800.0

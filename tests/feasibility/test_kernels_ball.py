@@ -14,6 +14,7 @@ rotated ellipsoid takes the general one.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -33,20 +34,6 @@ AGREE = 1e-12
 RT = tolerance.rtol()
 PATTERNS = ("2T", "1R2T", "3T", "3R3T")
 N_TRANS = {"2T": 2, "1R2T": 2, "3T": 3, "3R3T": 3}
-
-
-def _poses(robot: CableRobot, N: int, rng: np.random.Generator, batched: bool) -> tuple[Any, Any]:
-    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
-    lo, hi = np.asarray(bounds, dtype=float).T
-    P = lo + (hi - lo) * rng.random((N, robot.dp))
-    kind = robot.pattern.orientation
-    if kind == "angle":
-        return P, (rng.uniform(-0.5, 0.5, N) if batched else 0.3)
-    if kind == "rotation":
-        if batched:
-            return P, Rotation.from_rotvec(rng.normal(size=(N, 3)) * 0.25).as_matrix()
-        return P, Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
-    return P, None
 
 
 def _min_length(robot: CableRobot) -> float:
@@ -151,10 +138,11 @@ def _check(robot: CableRobot, P: Any, orient: Any, make: Any, acvs: Any,
 
 @pytest.mark.parametrize("name", list_robots())
 @pytest.mark.parametrize("batched", [False, True])
-def test_ball_kernels_match_numpy_on_bundled_robots(name: str, batched: bool) -> None:
+def test_ball_kernels_match_numpy_on_bundled_robots(name: str, batched: bool,
+                                                    random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(21)
-    P, orient = _poses(robot, 300, rng, batched)
+    P, orient = random_poses(robot, 300, rng, batched)
     for acvs in _acvs_sets(robot, rng):
         for make in _ball_sets(robot, rng).values():
             _check(robot, P, orient, make, acvs)
@@ -162,7 +150,8 @@ def test_ball_kernels_match_numpy_on_bundled_robots(name: str, batched: bool) ->
 
 @pytest.mark.parametrize("pattern", PATTERNS)
 @pytest.mark.parametrize("seed", range(2))
-def test_ball_kernels_match_numpy_on_random_robots(pattern: str, seed: int) -> None:
+def test_ball_kernels_match_numpy_on_random_robots(pattern: str, seed: int,
+                                                   random_poses: Callable[..., Any]) -> None:
     rng = np.random.default_rng(300 + seed)
     dp = 2 if pattern in ("2T", "1R2T") else 3
     m = int(rng.integers({"2T": 3, "1R2T": 4, "3T": 4, "3R3T": 7}[pattern], 9))
@@ -170,7 +159,7 @@ def test_ball_kernels_match_numpy_on_random_robots(pattern: str, seed: int) -> N
                        pattern, velocity_limits=np.tile([-1.0, 1.5], (m, 1)))
     lo = np.full(dp, -1.5)
     P = lo + 3.0 * rng.random((250, dp))
-    _, orient = _poses(robot, 250, rng, batched=True)
+    _, orient = random_poses(robot, 250, rng, batched=True)
     for acvs in _acvs_sets(robot, rng):
         for make in _ball_sets(robot, rng).values():
             _check(robot, P, orient, make, acvs)

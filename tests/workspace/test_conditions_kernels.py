@@ -11,12 +11,11 @@ verdicts and violations, and margins and MRCVs equal to 1e-12 of the pose's scal
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 from polycdpr import twist, workspace, wrench
 from polycdpr.feasibility import _kernels, _kernels_wrench
@@ -47,20 +46,6 @@ def counts(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
 
     monkeypatch.setattr(_kernels, "twist_margins", wrapped)
     yield seen
-
-
-def _poses(robot: CableRobot, n: int, rng: np.random.Generator, batched: bool) -> tuple[Any, Any]:
-    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
-    lo, hi = np.asarray(bounds, dtype=float).T
-    P = lo + (hi - lo) * rng.random((n, robot.dp))
-    kind = robot.pattern.orientation
-    if kind == "angle":
-        return P, (rng.uniform(-0.4, 0.4, n) if batched else 0.2)
-    if kind == "rotation":
-        if batched:
-            return P, Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.2).as_matrix()
-        return P, Rotation.from_rotvec([0.1, -0.15, 0.05]).as_matrix()
-    return P, None
 
 
 def _balls(robot: CableRobot) -> list[Any]:
@@ -95,7 +80,8 @@ def _same(fast: Any, slow: Any, lim: float) -> None:
 
 
 @pytest.mark.parametrize("name", list_robots())
-def test_ball_rts_conditions_take_the_kernel(name: str, counts: dict[str, int]) -> None:
+def test_ball_rts_conditions_take_the_kernel(name: str, counts: dict[str, int],
+                                             random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(7)
     lim = np.asarray(robot.velocity_limits)
@@ -106,7 +92,7 @@ def test_ball_rts_conditions_take_the_kernel(name: str, counts: dict[str, int]) 
     evaluated = 0
     mixed = 0
     for batched in (False, True):
-        P, orient = _poses(robot, N, rng, batched)
+        P, orient = random_poses(robot, N, rng, batched)
         for acvs in (None, poly):
             for base in _balls(robot):
                 rts = _scaled(robot, P, orient, base, box if acvs is None else acvs)
@@ -123,11 +109,12 @@ def test_ball_rts_conditions_take_the_kernel(name: str, counts: dict[str, int]) 
 
 @pytest.mark.parametrize("rts", ["box", "ball", "product"])
 def test_a_chunked_sweep_written_in_place_is_the_numpy_sweep(rts: str, counts: dict[str, int],
-                                                             monkeypatch: pytest.MonkeyPatch
+                                                             monkeypatch: pytest.MonkeyPatch,
+                                                             random_poses: Callable[..., Any]
                                                              ) -> None:
     robot = load_robot("cogiro")
     rng = np.random.default_rng(3)
-    P, orient = _poses(robot, 2 * N + 300, rng, batched=True)
+    P, orient = random_poses(robot, 2 * N + 300, rng, batched=True)
     lim = np.asarray(robot.velocity_limits)
     acvs = Box(lim[:, 0], lim[:, 1])
     base = {"box": Box(-np.ones(6), np.ones(6)), "ball": Ball.origin(6, 1.0),
@@ -156,10 +143,11 @@ def test_a_chunked_sweep_written_in_place_is_the_numpy_sweep(rts: str, counts: d
     np.testing.assert_array_equal(alone.metrics["mrcv"], fast.metrics["mrcv"][N:2 * N])
 
 
-def test_out_arrays_are_written_and_returned(counts: dict[str, int]) -> None:
+def test_out_arrays_are_written_and_returned(counts: dict[str, int],
+                                             random_poses: Callable[..., Any]) -> None:
     robot = load_robot("cogiro")
     rng = np.random.default_rng(9)
-    P, orient = _poses(robot, N, rng, batched=True)
+    P, orient = random_poses(robot, N, rng, batched=True)
     R = Ball.origin(6, 0.3)
     cond = workspace.twist_condition(R)
     ref = cond.evaluate(robot, P, orient)
@@ -181,10 +169,11 @@ def test_out_arrays_are_written_and_returned(counts: dict[str, int]) -> None:
 
 
 def test_kernel_sweeps_take_large_chunks(counts: dict[str, int],
-                                         monkeypatch: pytest.MonkeyPatch) -> None:
+                                         monkeypatch: pytest.MonkeyPatch,
+                                         random_poses: Callable[..., Any]) -> None:
     robot = load_robot("cogiro")
     rng = np.random.default_rng(5)
-    P, _ = _poses(robot, 3 * N, rng, batched=False)
+    P, _ = random_poses(robot, 3 * N, rng, batched=False)
     calls = []
     fn = _kernels.twist_margins
 
@@ -277,13 +266,14 @@ def _wrench_same(robot: CableRobot, P: Any, orient: Any, cond: Any, seen: dict[s
 
 @pytest.mark.parametrize("name", list_robots())
 def test_wrench_condition_masks_are_the_numpy_paths(name: str,
-                                                     wrench_counts: dict[str, int]) -> None:
+                                                     wrench_counts: dict[str, int],
+                                                    random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(11)
     tl = np.asarray(robot.tension_limits)
     mixed = 0
     for batched in (False, True):
-        P, orient = _poses(robot, N, rng, batched)
+        P, orient = random_poses(robot, N, rng, batched)
         W = robot.wrench_matrix(P, orient)
         # an RWS at the median capacity so that the verdicts are mixed
         base = np.full(robot.n, 1.0)
@@ -301,7 +291,8 @@ def test_wrench_condition_masks_are_the_numpy_paths(name: str,
     assert mixed >= 2
 
 
-def test_wrench_condition_masks_at_near_singular_poses(wrench_counts: dict[str, int]) -> None:
+def test_wrench_condition_masks_at_near_singular_poses(wrench_counts: dict[str, int],
+                                                       random_poses: Callable[..., Any]) -> None:
     # a point mass a little off the plane of its four exit points (W of rank 2 in
     # the limit) and a CoGiRo whose attachments shrink to a point (no moment rows):
     # the kernel flags what it cannot certify, the numpy path decides it
@@ -320,7 +311,7 @@ def test_wrench_condition_masks_at_near_singular_poses(wrench_counts: dict[str, 
     for s in (1e-7, 1e-4):
         small = CableRobot(cog.exit_points, np.asarray(cog.attachment_points) * s, "3R3T",
                            tension_limits=np.tile([1.0, 100.0], (8, 1)))
-        Pc, orient = _poses(cog, N, rng, batched=True)
+        Pc, orient = random_poses(cog, N, rng, batched=True)
         rws = Box(-np.array([5.0, 5.0, 5.0, 1e-3 * s, 1e-3 * s, 1e-3 * s]),
                   np.array([5.0, 5.0, 5.0, 1e-3 * s, 1e-3 * s, 1e-3 * s]))
         slow = _wrench_same(small, Pc, orient, workspace.wrench_condition(rws), wrench_counts)

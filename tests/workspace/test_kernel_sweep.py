@@ -12,12 +12,11 @@ sweep that quietly took the numpy path fails.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 from polycdpr import twist, workspace, wrench
 from polycdpr.errors import ZeroLengthCableError
@@ -48,20 +47,6 @@ def counts(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
     monkeypatch.setattr(_kernels_wrench, "wrench_margins",
                         counting("wrench", _kernels_wrench.wrench_margins))
     yield seen
-
-
-def _poses(robot: CableRobot, n: int, rng: np.random.Generator, batched: bool) -> tuple[Any, Any]:
-    bounds = robot.workspace_bounds if robot.workspace_bounds is not None else robot.frame_bounds
-    lo, hi = np.asarray(bounds, dtype=float).T
-    P = lo + (hi - lo) * rng.random((n, robot.dp))
-    kind = robot.pattern.orientation
-    if kind == "angle":
-        return P, (rng.uniform(-0.4, 0.4, n) if batched else 0.2)
-    if kind == "rotation":
-        if batched:
-            return P, Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.2).as_matrix()
-        return P, Rotation.from_rotvec([0.1, -0.15, 0.05]).as_matrix()
-    return P, None
 
 
 def _twist_scale(robot: CableRobot, ref: Any) -> np.ndarray:
@@ -109,10 +94,11 @@ def _rts_for(robot: CableRobot, P: Any, orient: Any, base: Any, acvs: Any) -> An
 @pytest.mark.parametrize("name", list_robots())
 @pytest.mark.parametrize("batched", [False, True])
 def test_twist_condition_kernel_is_the_numpy_path(name: str, batched: bool,
-                                                  counts: dict[str, int]) -> None:
+                                                  counts: dict[str, int],
+                                                  random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(11)
-    P, orient = _poses(robot, N, rng, batched)
+    P, orient = random_poses(robot, N, rng, batched)
     lim = np.asarray(robot.velocity_limits)
     box = Box(lim[:, 0], lim[:, 1])
     rows = rng.normal(size=(2, robot.m))
@@ -139,10 +125,11 @@ def test_twist_condition_kernel_is_the_numpy_path(name: str, batched: bool,
 @pytest.mark.parametrize("name", list_robots())
 @pytest.mark.parametrize("batched", [False, True])
 def test_wrench_condition_kernel_is_the_numpy_path(name: str, batched: bool,
-                                                   counts: dict[str, int]) -> None:
+                                                   counts: dict[str, int],
+                                                   random_poses: Callable[..., Any]) -> None:
     robot = load_robot(name)
     rng = np.random.default_rng(12)
-    P, orient = _poses(robot, N, rng, batched)
+    P, orient = random_poses(robot, N, rng, batched)
     gravity = robot.mass is not None
     we = robot.gravity_wrench(P, orient) if gravity else None
     tl = np.asarray(robot.tension_limits)
@@ -158,7 +145,7 @@ def test_wrench_condition_kernel_is_the_numpy_path(name: str, batched: bool,
 
 
 def test_sweeps_with_gravity_and_orientations_are_the_numpy_sweeps(
-        counts: dict[str, int]) -> None:
+        counts: dict[str, int], random_poses: Callable[..., Any]) -> None:
     # the public sweep (twist and wrench with gravity together), constant and
     # per-pose orientations, a chunk size that splits the poses unevenly
     cog = load_robot("cogiro")
@@ -166,7 +153,7 @@ def test_sweeps_with_gravity_and_orientations_are_the_numpy_sweeps(
     half = np.array([100.0, 100.0, 100.0, 20.0, 20.0, 20.0])
     rws = Box(-half, half)
     for batched in (False, True):
-        P, R = _poses(cog, 2500, rng, batched)
+        P, R = random_poses(cog, 2500, rng, batched)
         rts = _rts_for(cog, P, R, Box(-np.ones(6), np.ones(6)),
                        Box(*np.asarray(cog.velocity_limits).T))
         out = []
@@ -189,10 +176,11 @@ def test_sweeps_with_gravity_and_orientations_are_the_numpy_sweeps(
 
 
 def test_module_switch_and_per_pose_external_wrench(monkeypatch: pytest.MonkeyPatch,
-                                                    counts: dict[str, int]) -> None:
+                                                    counts: dict[str, int],
+                                                    random_poses: Callable[..., Any]) -> None:
     cog = load_robot("cogiro")
     rng = np.random.default_rng(14)
-    P, R = _poses(cog, 1500, rng, batched=True)
+    P, R = random_poses(cog, 1500, rng, batched=True)
     we = rng.normal(scale=[300.0] * 3 + [50.0] * 3, size=(1500, 6))
     half = np.array([100.0, 100.0, 100.0, 20.0, 20.0, 20.0])
     rws = Box(-half, half)
@@ -248,10 +236,11 @@ def test_rank_deficient_and_zero_length_poses(monkeypatch: pytest.MonkeyPatch,
     assert msgs[0] == msgs[1] and "2" in msgs[0]
 
 
-def test_wrench_kernel_agrees_with_capacity_margin_on_a_sweep(counts: dict[str, int]) -> None:
+def test_wrench_kernel_agrees_with_capacity_margin_on_a_sweep(
+        counts: dict[str, int], random_poses: Callable[..., Any]) -> None:
     # the sweep's wrench margin is the public capacity margin at every pose
     cog = load_robot("cogiro")
-    P, _ = _poses(cog, N, np.random.default_rng(16), batched=False)
+    P, _ = random_poses(cog, N, np.random.default_rng(16), batched=False)
     half = np.array([100.0, 100.0, 100.0, 20.0, 20.0, 20.0])
     rws = Box(-half, half)
     ws = workspace.wrench_feasible_workspace(cog, P, rws, gravity=True)
@@ -263,11 +252,12 @@ def test_wrench_kernel_agrees_with_capacity_margin_on_a_sweep(counts: dict[str, 
                                  AGREE * _wrench_scale(cog, P, None, rws, cog.gravity_wrench(P)))
 
 
-def test_chunks_are_written_into_the_sweeps_own_arrays(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_chunks_are_written_into_the_sweeps_own_arrays(monkeypatch: pytest.MonkeyPatch,
+                                                       random_poses: Callable[..., Any]) -> None:
     # a first chunk of chunk_size poses, then big ones (KERNEL_CHUNK), each written
     # straight into the sweep's (cable-major) arrays; the whole is the numpy sweep
     cog = load_robot("cogiro")
-    P, R = _poses(cog, 3 * N, np.random.default_rng(8), True)
+    P, R = random_poses(cog, 3 * N, np.random.default_rng(8), True)
     rts = _rts_for(cog, P, R, Box(-np.ones(6), np.ones(6)),
                    Box(*np.asarray(cog.velocity_limits).T))
     given: list[tuple[Any, Any]] = []
