@@ -14,7 +14,9 @@ code in :data:`PATTERN_CODES`); ``positions`` (N, dp); ``orientation`` is None
 for 2T / 3T, angles (N,) or one angle for 1R2T, rotation matrices (N, 3, 3) or
 one (3, 3) for 3R3T (already checked to be rotations).  ``min_length`` is the
 length at or below which a cable counts as zero (the robot model raises
-``ZeroLengthCableError`` there: ``rtol(tol) * robot scale``).  Sets arrive in
+``ZeroLengthCableError`` there: ``rtol(tol) * robot scale``); with
+``rotation_tol``, per-pose rotations are checked by the kernel instead (a pose
+whose matrix fails is flagged).  Sets arrive in
 the normal forms of :mod:`polycdpr.twist`: the RTS as a centre ``c`` (n,) with
 half-widths ``h`` (n,) (a box), generators ``G`` (n, k) (a zonotope) or the
 ``L_b`` (n, k_b) of a sum of ellipsoids (a ball, a product of balls);
@@ -165,6 +167,27 @@ def _column(code: int, a: Array, b: Array, P: Array, rot: Array, k: int, kr: int
 
 
 @numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
+def _not_rotation(rot: Array, kr: int, tol: float) -> bool:
+    """Whether row ``kr`` of ``rot`` (a 3x3 matrix, row-major) may not be a rotation:
+    ``max |RᵀR - I| > tol`` or ``det R <= 1/2``, in the closed form of
+    :func:`polycdpr.robot.rotations.check_rotation_entries` (a NaN entry fails).
+    Called with half the robot model's tolerance, so that every matrix it passes
+    the model passes too; the others go to the numpy path, which decides (or
+    raises its error)."""
+    a0, a1, a2 = rot[kr, 0], rot[kr, 3], rot[kr, 6]
+    b0, b1, b2 = rot[kr, 1], rot[kr, 4], rot[kr, 7]
+    c0, c1, c2 = rot[kr, 2], rot[kr, 5], rot[kr, 8]
+    err = abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0)
+    err = max(err, abs(b0 * b0 + b1 * b1 + b2 * b2 - 1.0))
+    err = max(err, abs(c0 * c0 + c1 * c1 + c2 * c2 - 1.0))
+    err = max(err, abs(a0 * b0 + a1 * b1 + a2 * b2))
+    err = max(err, abs(a0 * c0 + a1 * c1 + a2 * c2))
+    err = max(err, abs(b0 * c0 + b1 * c1 + b2 * c2))
+    det = (a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0))
+    return not (err <= tol and det > 0.5 and math.isfinite(err))
+
+
+@numba.njit(inline="always", cache=True, fastmath=False, nogil=True)
 def _box_body(spatial: bool, kind: int, L: int, ax: float, ay: float, az: float, px: Array,
               py: Array, pz: Array, rbx: Array, rby: Array, rbz: Array, h6: Array, c6: Array,
               E: Array, lo_i: float, hi_i: float, mg: Array, big: Array, sqmin: Array,
@@ -261,15 +284,17 @@ def _box_cable(spatial: bool, kind: int, L: int, ax: float, ay: float, az: float
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind: int,
                       c6: Array, h6: Array, E: Array, lo: Array, hi: Array, rt: float,
-                      min_sq: float, acc: float, dmax: float, want_mrcv: bool,
-                      want_viol: bool, margin: Array, verdict: BoolArray, mflat: Array,
-                      mS: int, vflat: BoolArray, vS: int, flag: BoolArray) -> None:
+                      min_sq: float, acc: float, dmax: float, rot_tol: float,
+                      want_mrcv: bool, want_viol: bool, margin: Array, verdict: BoolArray,
+                      mflat: Array, mS: int, vflat: BoolArray, vS: int,
+                      flag: BoolArray) -> None:
     """The hot path (box or coordinate-ellipsoid RTS, box ACVS), poses innermost
     within a block; every per-pose pass is a loop over contiguous arrays.
 
     The MRCV and the violations mask are written cable-major: entry (k, i) at
     ``mflat[i * mS + k]`` (``vflat[i * vS + k]``), so that each cable's loop stores
-    one contiguous run (a pose-major (N, m) store is a transpose per block)."""
+    one contiguous run (a pose-major (N, m) store is a transpose per block).
+    ``rot_tol >= 0``: per-pose rotations are checked here (:func:`_not_rotation`)."""
     N = P.shape[0]
     m = a.shape[0]
     spatial = code >= 2
@@ -291,11 +316,14 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
         # orientation entries of the block as contiguous rows (cos, sin for 1R2T)
         nr = 9 if code == 3 else 2
         Rs = np.empty((nr, L if per_pose else 1))
+        rbad = np.zeros(L, dtype=np.bool_)
         for q in range(Rs.shape[1]):
             kr = start + q if per_pose else 0
             if code == 3:
                 for e in range(9):
                     Rs[e, q] = rot[kr, e]
+                if per_pose and rot_tol >= 0.0:
+                    rbad[q] = _not_rotation(rot, kr, rot_tol)
             elif code == 1:
                 Rs[0, q] = math.cos(rot[kr, 0])
                 Rs[1, q] = math.sin(rot[kr, 0])
@@ -357,7 +385,8 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             # a zero-length cable, an overflow, or a margin the rounding could put
             # on the other side of the threshold: the numpy path decides (or raises)
             flag[k] = ((not (sqmin[q] > min_sq)) | (not math.isfinite(chk[q]))
-                       | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale))
+                       | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale)
+                       | rbad[q])
         if want_viol:
             # cable i is broken when its slack is below -thr (the numpy mask; on a
             # feasible pose every slack is >= the margin >= -thr); a slack within
@@ -379,7 +408,7 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
 def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                   c: Array, h: Array, G: Array, zono: bool, ell: bool, Lall: Array,
                   boff: NDArray[np.int64], box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
-                  rt: float, min_sq: float, acc: float, dmax: float,
+                  rt: float, min_sq: float, acc: float, dmax: float, rot_tol: float,
                   want_mrcv: bool, margin: Array, verdict: BoolArray, mflat: Array,
                   mS: int, flag: BoolArray) -> None:
     N = P.shape[0]
@@ -403,7 +432,8 @@ def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
         stop = min(start + BLOCK, N)
         for k in range(start, stop):
             kr = 0 if const_rot else k
-            bad = False
+            bad = code == 3 and not const_rot and rot_tol >= 0.0 \
+                and _not_rotation(rot, kr, rot_tol)
             big = dmax
             chk = 0.0  # an inf or NaN anywhere stays in this sum (min/max would drop a NaN)
             for i in range(m):
@@ -598,6 +628,16 @@ def coordinate_ellipsoids(Ls: Sequence[Array], n: int) -> Array | None:
     return E
 
 
+def _rotation_tol(tol: float | None) -> float:
+    """The kernels' ``rot_tol``: -1 (no check: the caller checked) or ``tol``."""
+    if tol is None:
+        return -1.0
+    t = float(tol)
+    if not (math.isfinite(t) and t >= 0.0):
+        raise InvalidInputError(f"rotation_tol must be a finite number >= 0, got {tol!r}")
+    return t
+
+
 class _CableMajor:
     """An (N, m) result the kernels write cable-major: entry (k, i) at
     ``flat[i * stride + k]``.
@@ -661,6 +701,7 @@ def twist_margins(
     violations_out: BoolArray | None = None,
     out: tuple[Array, BoolArray, BoolArray] | None = None,
     mrcv_out: Array | None = None,
+    rotation_tol: float | None = None,
 ) -> tuple[Array, BoolArray, Array | None, BoolArray]:
     """Twist margins, verdicts and MRCVs of many poses by one fused kernel.
 
@@ -705,6 +746,11 @@ def twist_margins(
     mrcv_out : (N, m) float64 array, optional
         With ``want_mrcv``: the array the MRCV is written into (any layout, as
         ``violations_out``).
+    rotation_tol : float, optional
+        Per-pose rotation matrices (3R3T) not checked by the caller: a pose whose
+        matrix is not a rotation to within this tolerance (``max |RᵀR - I|``, and
+        ``det R > 1/2``) is flagged.  Pass half the tolerance the numpy path checks
+        with, so that the numpy path decides the poses between the two.
 
     Returns
     -------
@@ -789,13 +835,13 @@ def twist_margins(
         _twist_box_kernel(code, a, b, P, rot, 0 if E is None else 1, c6, h6,
                           np.zeros((2, 6)) if E is None else E, lo, hi, float(rt),
                           float(min_length) ** 2, float(accuracy), max(dmax, _TINY),
-                          bool(want_mrcv), want_viol, margin, verdict, mrcv.flat, mrcv.stride,
-                          viol.flat, viol.stride, flag)
+                          _rotation_tol(rotation_tol), bool(want_mrcv), want_viol, margin,
+                          verdict, mrcv.flat, mrcv.stride, viol.flat, viol.stride, flag)
     else:
         _twist_kernel(code, n, a, b, P, rot, c, h, G, zono, ell, Lall, boff,
                       acvs_box is not None, lo, hi, C, d, float(rt), float(min_length) ** 2,
-                      float(accuracy), max(dmax, _TINY), bool(want_mrcv), margin, verdict,
-                      mrcv.flat, mrcv.stride, flag)
+                      float(accuracy), max(dmax, _TINY), _rotation_tol(rotation_tol),
+                      bool(want_mrcv), margin, verdict, mrcv.flat, mrcv.stride, flag)
     viol.finish()
     return margin, verdict, mrcv.finish() if want_mrcv else None, flag
 

@@ -46,6 +46,8 @@ from polycdpr.feasibility._kernels import (
     BLOCK,
     _column,
     _f64,
+    _not_rotation,
+    _rotation_tol,
     kernel_geometry,
 )
 from polycdpr.sets._zonotope_kernels import use_dual_route
@@ -80,8 +82,8 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                    cT: Array, keep: IntArray, hT: Array, cR: Array, GR: Array, rws_box: bool,
                    hR: Array, we: Array, rt: float, rws_size: float, min_sq: float, acc: float,
                    subsets: IntArray, others: IntArray, dual: bool, dual_sign: Array,
-                   want_viol: bool, margin: Array, verdict: BoolArray, viol: BoolArray,
-                   flag: BoolArray) -> None:
+                   rot_tol: float, want_viol: bool, margin: Array, verdict: BoolArray,
+                   viol: BoolArray, flag: BoolArray) -> None:
     N = P.shape[0]
     m = a.shape[0]
     k = keep.shape[0]
@@ -114,7 +116,8 @@ def _wrench_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
         for p in range(start, stop):
             kp = 0 if const_rot else p
             kw = 0 if const_we else p
-            bad = False
+            bad = code == 3 and not const_rot and rot_tol >= 0.0 \
+                and _not_rotation(rot, kp, rot_tol)
             for i in range(m):
                 sq = _column(code, a, b, P, rot, p, kp, i, col)
                 if not (sq > min_sq):
@@ -406,6 +409,7 @@ def wrench_margins(
     min_length: float,
     accuracy: float = ACCURACY,
     violations_out: BoolArray | None = None,
+    rotation_tol: float | None = None,
 ) -> tuple[Array, BoolArray, None, BoolArray]:
     """Capacity margins, verdicts and (optionally) violated facets of many poses by
     one fused kernel.
@@ -422,7 +426,7 @@ def wrench_margins(
     rws_size : float
         ``|c_r| + Σ_j |G_r,j|`` (the RWS's part of the verdict's scale).
     external_wrench : (n,) or (N, n), optional
-    rt, min_length, accuracy :
+    rt, min_length, accuracy, rotation_tol :
         As in :func:`~polycdpr.feasibility._kernels.twist_margins`.
     violations_out : (N, 2F + 1) bool array, optional
         Filled with the wrench-space backend's violations mask (F = C(k, n-1) for
@@ -494,8 +498,8 @@ def wrench_margins(
     flag = np.empty(N, dtype=np.bool_)
     _wrench_kernel(code, n, a, b, P, rot, cT, keep, hT, cR, GR, bool(rws_box), hR, we,
                    float(rt), float(rws_size), float(min_length) ** 2, float(accuracy),
-                   subsets, others, dual, _dual_signs(subsets, n), want_viol,
-                   margin, verdict, viol, flag)
+                   subsets, others, dual, _dual_signs(subsets, n),
+                   _rotation_tol(rotation_tol), want_viol, margin, verdict, viol, flag)
     return margin, verdict, None, flag
 
 

@@ -207,13 +207,16 @@ def _check_tol(tol: Any) -> float | None:
 
 @dataclass(frozen=True)
 class _KernelPoses:
-    """A chunk of poses as the kernels read them (checked as the robot checks them)."""
+    """A chunk of poses as the kernels read them (checked as the robot checks them,
+    except per-pose rotations: ``rotation_tol`` is then the tolerance the kernel
+    checks them with)."""
 
     robot: CableRobot
     P: Array
     orientation: Any  # None, an angle, angles (N,), a rotation (3, 3) or rotations (N, 3, 3)
     batched: bool
     min_length: float
+    rotation_tol: float | None = None
 
     def rows(self, k: NDArray[np.intp]) -> tuple[Array, Any]:
         """The positions and orientation of the poses ``k``."""
@@ -245,6 +248,7 @@ def _kernel_poses(robot: Any, positions: Any, orientation: Any,
         N = P.shape[0]
         orient: Any = None
         batched = False
+        rot_tol: float | None = None
         if orientation is not None:
             if kind == "none":
                 return None
@@ -255,16 +259,22 @@ def _kernel_poses(robot: Any, positions: Any, orientation: Any,
                         or not np.isfinite(orient).all():
                     return None
             else:
-                R, single = as_rotation_matrices(orientation, "orientation")
+                # one matrix is checked here; a batch by the kernel, which reads every
+                # entry anyway and flags a pose whose matrix fails for the numpy path
+                # (which raises the robot model's error there)
+                R, single = as_rotation_matrices(orientation, "orientation",
+                                                 check=np.ndim(orientation) == 2)
                 batched = not single
                 if batched and R.shape[0] != N:
                     return None
                 orient = R[0] if single else R
+                if batched:
+                    rot_tol = 0.5 * float(tolerance.threshold(tolerance.rtol(), 1.0))
     except (PolycdprError, TypeError, ValueError):
         return None
     if min_length is None:
         min_length = _min_length(robot)
-    return _KernelPoses(robot, P, orient, batched, min_length)
+    return _KernelPoses(robot, P, orient, batched, min_length, rot_tol)
 
 
 def _fits(a: Any, shape: tuple[int, ...], dtype: Any, contiguous: bool = True) -> Any:
@@ -525,6 +535,7 @@ class TwistCondition:
         margin, feasible, mrcv, fallback = _kernels.twist_margins(
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
             poses.orientation, plan.c, rt=plan.rt, min_length=plan.min_length,
+            rotation_tol=poses.rotation_tol,
             want_mrcv=self.mrcv, violations_out=viol, mrcv_out=mrcv_out,
             out=None if ends[0] is None or ends[1] is None else ends,
             **plan.kw)
@@ -688,6 +699,7 @@ class WrenchCondition:
             robot.exit_points, robot.attachment_points, robot.motion_pattern, poses.P,
             poses.orientation, (lo, hi), req.c, req.G, rws_box=isinstance(req, BoxForm),
             rws_size=req.size(), external_wrench=we, rt=rt, min_length=poses.min_length,
+            rotation_tol=poses.rotation_tol,
             violations_out=viol)
 
         def numpy_rows(k: NDArray[np.intp]) -> BatchFeasibility:

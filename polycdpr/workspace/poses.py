@@ -376,7 +376,7 @@ class LazyGrid:
         later axes' lengths) the coordinate is constant on runs of ``S_d`` poses, so a
         chunk's column is ``numpy.repeat`` of the few coordinates it meets by their
         run lengths inside the chunk (no index arithmetic per pose except for the
-        orientation, ``i % K``).
+        orientation, ``i % K``: whole copies of the orientation axis).
         """
         start, stop, _ = rows.indices(len(self))
         stop = max(stop, start)
@@ -392,7 +392,12 @@ class LazyGrid:
         if self.orientations is None:
             return P, self.orientation
         K = self.n_orientations
-        return P, self.orientations[np.arange(start, stop, dtype=np.int64) % K]
+        axis = self.orientations
+        # the orientation of pose i is axis[i % K]: whole copies of the axis (a block
+        # copy each) instead of a gather by index
+        off = start % K
+        reps = max(-(-(off + stop - start) // K), 1)
+        return P, np.tile(axis, (reps,) + (1,) * (axis.ndim - 1))[off:off + stop - start]
 
     @property
     def positions(self) -> Array:

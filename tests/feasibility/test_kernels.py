@@ -536,3 +536,47 @@ def test_kernels_flag_overflow_in_the_general_paths() -> None:
         tens = Box(np.zeros(robot.m), np.full(robot.m, 1.7e308))
         _, _, _, fb = _wrench_kernel(robot, P, 0.0, Box(-np.ones(3), np.ones(3)), tens, None)
         assert fb.all()
+
+
+def _not_rotations(R: np.ndarray, t: float) -> np.ndarray:
+    """R (N, 3, 3) with pose 3 scaled, pose 5 a reflection, pose 7 with a NaN entry and
+    pose 9 off a rotation by 0.9 t (inside the model's tolerance t, outside t / 2)."""
+    R = R.copy()
+    R[3] *= 1.0 + 1e-3
+    R[5] = -R[5]
+    R[7, 1, 2] = np.nan
+    R[9, 0, 0] += 0.9 * t / 2.0  # |c0.c0 - 1| = about 0.9 t
+    return R
+
+
+@pytest.mark.parametrize("which", ["hot", "general", "wrench"])
+def test_kernels_check_per_pose_rotations_when_asked(which: str,
+                                                     random_poses: Callable[..., Any]) -> None:
+    robot = load_robot("cogiro")
+    P, R = random_poses(robot, 40, np.random.default_rng(17), True)
+    t = float(tolerance.threshold(tolerance.rtol(), 1.0))
+    bad = _not_rotations(R, t)
+    lim = np.asarray(robot.velocity_limits)
+    tl = np.asarray(robot.tension_limits)
+
+    def run(orient: Any, rot_tol: Any) -> Any:
+        if which == "wrench":
+            return KW.wrench_margins(robot.exit_points, robot.attachment_points, "3R3T", P,
+                                     orient, (tl[:, 0], tl[:, 1]), np.zeros(6), np.eye(6),
+                                     rws_box=True, rws_size=6.0, rt=RT,
+                                     min_length=_min_length(robot), rotation_tol=rot_tol)
+        rts = {"rts_half_widths": np.full(6, 0.3)} if which == "hot" \
+            else {"rts_generators": np.eye(6) * 0.3}
+        return K.twist_margins(robot.exit_points, robot.attachment_points, "3R3T", P, orient,
+                               np.zeros(6), acvs_box=(lim[:, 0], lim[:, 1]), rt=RT,
+                               min_length=_min_length(robot), rotation_tol=rot_tol, **rts)
+
+    ref = run(R, 0.5 * t)
+    unchecked = run(bad, None)
+    got = run(bad, 0.5 * t)
+    assert not ref[3].any() and not unchecked[3][[3, 5, 9]].any()
+    np.testing.assert_array_equal(np.flatnonzero(got[3]), [3, 5, 7, 9])
+    keep = np.setdiff1d(np.arange(40), [3, 5, 7, 9])
+    np.testing.assert_array_equal(got[0][keep], ref[0][keep])
+    with pytest.raises(InvalidInputError, match="rotation_tol"):
+        run(R, -1.0)

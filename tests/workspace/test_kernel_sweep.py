@@ -287,3 +287,39 @@ def test_chunks_are_written_into_the_sweeps_own_arrays(monkeypatch: pytest.Monke
     assert slow.mrcv is not None
     np.testing.assert_allclose(fast.mrcv, slow.mrcv, rtol=0.0, atol=AGREE)
     np.testing.assert_allclose(fast.margin, slow.margin, rtol=0.0, atol=AGREE)
+
+
+def test_sweeps_refuse_non_rotations_as_the_numpy_path_does(
+        counts: dict[str, int], random_poses: Callable[..., Any]) -> None:
+    # the kernels check per-pose rotations themselves: a matrix the robot model refuses
+    # is refused with the same error, one it accepts (just inside its tolerance) gives
+    # the numpy sweep's answer
+    from polycdpr import tolerance
+    from polycdpr.errors import InvalidInputError
+
+    cog = load_robot("cogiro")
+    P, R = random_poses(cog, N, np.random.default_rng(23), True)
+    rts = _rts_for(cog, P, R, Box(-np.ones(6), np.ones(6)),
+                   Box(*np.asarray(cog.velocity_limits).T))
+    t = float(tolerance.threshold(tolerance.rtol(), 1.0))
+    near = R.copy()
+    near[100, 0, 0] += 0.45 * t  # |c0.c0 - 1| = 0.9 t: accepted, checked by numpy
+    conds: list[Any] = [workspace.twist_condition(rts),
+                        workspace.wrench_condition(Box(-np.full(6, 10.0), np.full(6, 10.0)))]
+    fast = workspace.sweep(cog, (P, near), conds)
+    slow = workspace.sweep(cog, (P, near), [type(c)(**{**c.__dict__, "use_kernels": False})
+                                            for c in conds])
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    np.testing.assert_array_equal(fast.violations, slow.violations)
+    assert counts["twist"] == counts["wrench"] == N and counts["flagged"] == 2
+    for damage in ("scale", "reflect"):
+        bad = R.copy()
+        bad[700] = bad[700] * (1.0 + 1e-6) if damage == "scale" else -bad[700]
+        msgs = []
+        for c in conds:
+            for kernels in (True, False):
+                with pytest.raises(InvalidInputError, match="rotation") as err:
+                    workspace.sweep(cog, (P, bad),
+                                    type(c)(**{**c.__dict__, "use_kernels": kernels}))
+                msgs.append(str(err.value))
+        assert len(set(msgs)) == 1 and "pose 700" in msgs[0], msgs
