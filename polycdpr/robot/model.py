@@ -21,7 +21,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from polycdpr import tolerance
 from polycdpr._validation import as_finite, as_matrix, as_real, as_vector
-from polycdpr.errors import InvalidInputError, OutsideFrameWarning, ZeroLengthCableError
+from polycdpr.errors import (
+    InvalidInputError,
+    NumericalError,
+    OutsideFrameWarning,
+    ZeroLengthCableError,
+)
 from polycdpr.robot import dynamics as _dyn
 from polycdpr.robot.patterns import MotionPattern, get_pattern
 from polycdpr.robot.rotations import (
@@ -484,6 +489,10 @@ class CableRobot:
                 np.sqrt(sq, out=sq)
                 out[start:stop] = sq.T
                 continue
+            if not sq.max() < np.inf:  # overflow: 1/|l| would be 0, a direction of zeros
+                i, j = np.unravel_index(np.argmax(~np.isfinite(sq)), sq.shape)
+                raise NumericalError(f"the length of cable {int(i)} at the position "
+                                     f"{P[start + int(j)].tolist()} overflows float64")
             thr = float(tolerance.threshold(tolerance.rtol(tol), self._scale))
             if sq.min() <= thr * thr:
                 i, j = np.unravel_index(np.argmin(sq), sq.shape)
