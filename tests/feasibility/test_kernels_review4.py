@@ -1,0 +1,314 @@
+"""Adversarial review of the specialised twist kernel and its cable-major results.
+
+Oracles: the numpy path (``use_kernels=False``: ``robot.jacobian`` and the public
+:mod:`polycdpr.twist` closed forms) for verdicts, margins, MRCVs and violation masks;
+for the layout of :class:`polycdpr.feasibility._kernels._CableMajor`, the plain
+(N, m) array the kernel's flat writes stand for.  Margins and MRCVs agree to 1e-12 of
+the pose's scale (two correct float64 evaluations of one closed form differ by
+rounding only), verdicts and masks exactly.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from polycdpr import twist, workspace
+from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
+from polycdpr.feasibility import _kernels
+from polycdpr.robot import CableRobot, load_robot
+from polycdpr.sets import Ball, CartesianProduct
+from polycdpr.sets.zonotope import Box
+from polycdpr.workspace import conditions
+
+AGREE = 1e-12
+N = 1100  # above conditions.KERNEL_MIN_POSES
+
+
+@pytest.fixture
+def kernel_poses(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
+    """The poses the twist kernel evaluated during a test."""
+    seen: list[int] = []
+    real = _kernels.twist_margins
+
+    def spy(*args: Any, **kw: Any) -> Any:
+        out = real(*args, **kw)
+        seen.append(int(out[0].shape[0]))
+        return out
+
+    monkeypatch.setattr(_kernels, "twist_margins", spy)
+    yield seen
+
+
+def _robot(pattern: str, m: int, unit: float, rng: np.random.Generator) -> CableRobot:
+    dp = 2 if pattern in ("2T", "1R2T") else 3
+    a = rng.uniform(-3.0, 3.0, (m, dp)) * unit
+    b = rng.uniform(-0.3, 0.3, (m, dp)) * unit
+    return CableRobot(a, b, pattern, velocity_limits=np.tile([-1.0, 1.5], (m, 1)) * unit,
+                      tension_limits=np.tile([10.0, 1000.0], (m, 1)))
+
+
+def _orientation(robot: CableRobot, n: int, rng: np.random.Generator, batched: bool) -> Any:
+    kind = robot.pattern.orientation
+    if kind == "angle":
+        return rng.uniform(-0.5, 0.5, n) if batched else 0.3
+    if kind == "rotation":
+        if batched:
+            return Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.3).as_matrix()
+        return Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    return None
+
+
+def _both(robot: CableRobot, P: Any, ori: Any, rts: Any, acvs: Any = None) -> tuple[Any, Any]:
+    fast = workspace.twist_condition(rts, acvs).evaluate(robot, P, ori)
+    slow = workspace.twist_condition(rts, acvs, use_kernels=False).evaluate(robot, P, ori)
+    return fast, slow
+
+
+def _agree(fast: Any, slow: Any, robot: CableRobot, acvs: Any = None) -> None:
+    lim = np.abs(np.asarray(robot.velocity_limits if acvs is None else
+                            np.asarray(acvs.as_box()))).max()
+    scale = np.maximum(slow.metrics["mrcv"].max(axis=1), lim)
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    np.testing.assert_array_equal(fast.violations, slow.violations)
+    np.testing.assert_array_less(np.abs(fast.margin - slow.margin), AGREE * scale)
+    np.testing.assert_array_less(
+        np.abs(fast.metrics["mrcv"] - slow.metrics["mrcv"]).max(axis=1), AGREE * scale)
+
+
+def _at_median(robot: CableRobot, P: Any, ori: Any, make: Callable[[float], Any]) -> Any:
+    """``make(s)`` (``s · make(1)``) at the median twist capacity of ``make(1)``, so that
+    verdicts are mixed."""
+    cap = np.asarray(twist.twist_capacity(robot.jacobian(P, ori), make(1.0),
+                                          Box(*np.asarray(robot.velocity_limits).T)))
+    return make(float(np.median(cap[np.isfinite(cap)])))
+
+
+CASES = [("3R3T", 7), ("3R3T", 8), ("3R3T", 9), ("3T", 7), ("1R2T", 4), ("1R2T", 5), ("2T", 3)]
+
+
+@pytest.mark.parametrize("pattern,m", CASES)
+@pytest.mark.parametrize("batched", [False, True])
+@pytest.mark.parametrize("unit", [1e-3, 1.0, 1e3])
+def test_random_robots_offset_sets_and_units_are_the_numpy_path(
+        pattern: str, m: int, batched: bool, unit: float, kernel_poses: list[int]) -> None:
+    rng = np.random.default_rng(zlib.crc32(repr((pattern, m, batched, unit)).encode()))
+    robot = _robot(pattern, m, unit, rng)
+    P = rng.uniform(-1.0, 1.0, (N, robot.dp)) * unit
+    ori = _orientation(robot, N, rng, batched)
+    n = robot.n
+    c = rng.uniform(-0.3, 0.3, n) * unit
+    h = rng.uniform(0.1, 1.0, n) * unit
+    box = _at_median(robot, P, ori, lambda s: Box(s * (c - h), s * (c + h)))
+    ball = _at_median(robot, P, ori, lambda s: Ball(s * c, s * unit))
+    for rts in (box, ball):
+        fast, slow = _both(robot, P, ori, rts)
+        assert slow.feasible.any() and not slow.feasible.all()  # a test that can fail
+        _agree(fast, slow, robot)
+        assert fast.violations.any() and not fast.violations.all()
+    # an ACVS that excludes zero (lo > 0) and a lopsided one, the RTS offset
+    lo = rng.uniform(0.01, 0.2, m) * unit
+    for acvs in (Box(lo, lo + rng.uniform(0.5, 2.0, m) * unit),
+                 Box(-rng.uniform(0.05, 2.0, m) * unit, rng.uniform(0.05, 2.0, m) * unit)):
+        fast, slow = _both(robot, P, ori, box, acvs)
+        _agree(fast, slow, robot, acvs)
+    assert kernel_poses == [N] * 4
+
+
+def test_bundled_robots_with_a_product_of_offset_balls(kernel_poses: list[int]) -> None:
+    # the coordinate-ball hot path with a non-zero centre in both blocks
+    rng = np.random.default_rng(41)
+    for name in ("cogiro", "ipanema3"):
+        robot = load_robot(name)
+        lo, hi = np.asarray(robot.frame_bounds, dtype=float).T
+        P = lo + (hi - lo) * (0.25 + 0.5 * rng.random((N, 3)))
+        R = _orientation(robot, N, rng, True)
+        c = rng.uniform(-0.2, 0.2, 6)
+        rts = _at_median(robot, P, R, lambda s, c=c: CartesianProduct(
+            Ball(s * c[:3], s), Ball(s * c[3:], 0.5 * s)))
+        fast, slow = _both(robot, P, R, rts)
+        assert slow.feasible.any() and not slow.feasible.all()
+        _agree(fast, slow, robot)
+    assert kernel_poses == [N, N]
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_positions_are_refused_on_both_paths(bad: float) -> None:
+    robot = load_robot("cogiro")
+    P = np.tile([0.1, 0.2, 2.0], (N, 1))
+    P[7, 1] = bad
+    for kernels in (True, False):
+        tc = workspace.twist_condition(Box(-np.full(6, 0.1), np.full(6, 0.1)),
+                                       use_kernels=kernels)
+        with pytest.raises(InvalidInputError, match="finite"):
+            workspace.sweep(robot, (P, np.eye(3)), tc)
+
+
+@pytest.mark.filterwarnings("ignore::polycdpr.errors.OutsideFrameWarning")
+@pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning")
+@pytest.mark.parametrize("far", [1e155, 1e300])
+def test_a_cable_length_that_overflows_is_an_error_not_a_verdict(far: float) -> None:
+    # |l|^2 overflows: 1/|l| = 0 gave a Jacobian row of zeros, an MRCV of 0 and
+    # "feasible" with the whole limit as margin, on the numpy path and hence on the
+    # poses the kernel flagged there
+    robot = load_robot("cogiro")
+    P = np.tile([0.1, 0.2, 2.0], (N, 1))
+    P[7, 1] = far
+    for kernels in (True, False):
+        tc = workspace.twist_condition(Box(-np.full(6, 0.1), np.full(6, 0.1)),
+                                       use_kernels=kernels)
+        with pytest.raises(NumericalError, match="overflows"):
+            tc.evaluate(robot, P, np.eye(3))
+        with pytest.raises(NumericalError, match="overflows"):
+            robot.jacobian(P[7], np.eye(3))
+
+
+@pytest.mark.filterwarnings("ignore::polycdpr.errors.OutsideFrameWarning")
+def test_far_but_representable_poses_still_agree(kernel_poses: list[int]) -> None:
+    robot = load_robot("cogiro")
+    rng = np.random.default_rng(3)
+    P = rng.uniform(-1.0, 1.0, (N, 3)) * 1e150
+    fast, slow = _both(robot, P, np.eye(3), Box(-np.full(6, 0.5), np.full(6, 0.5)))
+    _agree(fast, slow, robot)
+    assert kernel_poses == [N]
+
+
+def test_cables_at_the_zero_length_threshold_agree_with_the_numpy_path() -> None:
+    # a cable of length min_length (1 + e), e a few ulps either side: the kernel flags
+    # what the robot model refuses, and decides the rest as the numpy path does
+    robot = load_robot("cogiro")
+    ml = conditions._min_length(robot)
+    a, b = np.asarray(robot.exit_points), np.asarray(robot.attachment_points)
+    R = Rotation.from_rotvec([0.3, -0.2, 0.1]).as_matrix()
+    rng = np.random.default_rng(9)
+    base = np.tile([0.1, 0.2, 2.0], (N, 1))
+    rts = Box(-np.full(6, 0.1), np.full(6, 0.1))
+    outcomes = set()
+    for e in np.arange(-6, 7) * 2e-16:
+        u = rng.normal(size=3)
+        P = base.copy()
+        P[5] = a[2] - R @ b[2] - u / np.linalg.norm(u) * ml * (1 + e)
+        got = []
+        for kernels in (True, False):
+            try:
+                res = workspace.twist_condition(rts, use_kernels=kernels).evaluate(robot, P, R)
+                got.append(("verdict", bool(res.feasible[5])))
+            except ZeroLengthCableError as exc:
+                got.append(("zero", exc.pose, exc.cable))
+        assert got[0] == got[1]
+        outcomes.add(got[0][0])
+    assert outcomes == {"verdict", "zero"}  # both sides of the threshold were hit
+
+
+# --------------------------------------------------------------------------- _CableMajor
+
+
+def _layouts(N: int, m: int, dtype: Any) -> dict[str, np.ndarray]:
+    size = np.dtype(dtype).itemsize
+    return {
+        "C": np.zeros((N, m), dtype),
+        "F": np.zeros((m, N), dtype).T,
+        "F padded": np.zeros((m, N + 7), dtype).T[:N],
+        "F row range": np.zeros((m, N + 50), dtype).T[25:N + 25],
+        "F every other column": np.zeros((2 * m, N), dtype).T[:, ::2],
+        "F columns reversed": np.zeros((m, N), dtype).T[:, ::-1],
+        "F rows reversed": np.zeros((m, N), dtype).T[::-1],
+        "C every other row": np.zeros((2 * N, m), dtype)[::2],
+        "C both reversed": np.zeros((N, m), dtype)[::-1, ::-1],
+        "odd column stride": np.lib.stride_tricks.as_strided(
+            np.zeros(m * (N + 3), dtype), shape=(N, m), strides=(size, size * (N + 3))),
+    }
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (1, 5), (6, 1), (2, 2), (37, 8)])
+@pytest.mark.parametrize("dtype", [np.float64, np.bool_])
+def test_cable_major_writes_mean_entry_k_i_in_every_layout(shape: tuple[int, int],
+                                                            dtype: Any) -> None:
+    Nn, m = shape
+    rng = np.random.default_rng(Nn * 10 + m)
+    want = rng.random((Nn, m)) if dtype is np.float64 else rng.random((Nn, m)) < 0.5
+    fresh = _kernels._CableMajor(None, Nn, m, dtype, "mrcv_out", True)
+    for name, given in [("fresh", None), *_layouts(Nn, m, dtype).items()]:
+        cm = fresh if given is None else _kernels._CableMajor(given, Nn, m, dtype, "mrcv_out",
+                                                              True)
+        for k in range(Nn):
+            for i in range(m):
+                cm.flat[i * cm.stride + k] = want[k, i]
+        out = cm.finish()
+        np.testing.assert_array_equal(out, want, err_msg=name)
+        if given is not None:
+            assert out is given, name  # the caller's array, written in place or copied
+    assert fresh.result.flags.f_contiguous and fresh.result.shape == (Nn, m)
+
+
+@pytest.mark.parametrize("layout", ["F", "F padded", "F row range", "F every other column",
+                                    "odd column stride"])
+def test_kernel_writes_a_cable_major_array_in_place(layout: str,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    robot = load_robot("cogiro")
+    rng = np.random.default_rng(12)
+    lo, hi = np.asarray(robot.workspace_bounds, dtype=float).T
+    P = lo + (hi - lo) * rng.random((N, 3))
+    lim = np.asarray(robot.velocity_limits)
+    kw = dict(rts_half_widths=np.full(6, 0.6), acvs_box=(lim[:, 0], lim[:, 1]), rt=1e-9,
+              min_length=conditions._min_length(robot), want_mrcv=True)
+    args = (robot.exit_points, robot.attachment_points, "3R3T", P, np.eye(3), np.full(6, .01))
+    ref_v = np.zeros((N, 8), bool)
+    mg0, ok0, mr0, _ = _kernels.twist_margins(*args, violations_out=ref_v, **kw)
+    assert ref_v.any() and not ref_v.all() and ok0.any() and not ok0.all()
+    mo = _layouts(N, 8, np.float64)[layout]
+    vo = _layouts(N, 8, np.bool_)[layout]
+    writes: list[Any] = []
+    real = _kernels._twist_box_kernel
+
+    def spy(*a: Any) -> Any:
+        writes.append((a[-5], a[-3]))  # the flat arrays the kernel writes
+        return real(*a)
+
+    monkeypatch.setattr(_kernels, "_twist_box_kernel", spy)
+    mg, _, mr, _ = _kernels.twist_margins(*args, mrcv_out=mo, violations_out=vo, **kw)
+    assert mr is mo
+    np.testing.assert_array_equal(mo, mr0)
+    np.testing.assert_array_equal(vo, ref_v)
+    np.testing.assert_array_equal(mg, mg0)
+    (mflat, vflat), = writes
+    assert np.shares_memory(mflat, mo) and np.shares_memory(vflat, vo)  # no copy
+
+
+@pytest.mark.parametrize("bad", [
+    "read-only", "broadcast", "list", "float32", "big-endian", "shape", "transposed shape",
+])
+def test_out_arrays_the_kernel_cannot_write_are_refused(bad: str) -> None:
+    robot = load_robot("paper-planar")
+    P = np.array([[1.0, 1.0], [1.5, 1.2], [2.0, 0.8]])
+    lim = np.asarray(robot.velocity_limits)
+
+    def make(dtype: Any) -> Any:
+        if bad == "read-only":
+            a = np.zeros((3, 3), dtype)
+            a.flags.writeable = False
+            return a
+        if bad == "broadcast":
+            return np.broadcast_to(np.zeros((3, 1), dtype), (3, 3))
+        if bad == "list":
+            return np.zeros((3, 3), dtype).tolist()
+        if bad == "float32":
+            return np.zeros((3, 3), np.float32 if dtype is np.float64 else np.uint8)
+        if bad == "big-endian":
+            return np.zeros((3, 3), ">f8" if dtype is np.float64 else ">i2")
+        if bad == "shape":
+            return np.zeros((3, 4), dtype)
+        return np.zeros((3, 3), dtype)[:2]
+
+    for name in ("mrcv_out", "violations_out"):
+        kw: dict[str, Any] = {name: make(np.float64 if name == "mrcv_out" else np.bool_)}
+        with pytest.raises(InvalidInputError, match=name):
+            _kernels.twist_margins(robot.exit_points, robot.attachment_points, "2T", P, None,
+                                   np.zeros(2), rts_half_widths=np.full(2, 0.1),
+                                   acvs_box=(lim[:, 0], lim[:, 1]), rt=1e-9, min_length=1e-9,
+                                   want_mrcv=True, **kw)
