@@ -605,13 +605,15 @@ class _CableMajor:
     An array given by the caller whose columns are contiguous (``strides[0]`` one
     item, as ``np.empty((m, N)).T`` or a row range of it) is written in place
     through a flat view of its memory; any other is filled from a cable-major
-    buffer by :meth:`finish`.  Without one, the result is a fresh ``(m, N)``
-    buffer seen as (N, m).
+    buffer by :meth:`finish`, which reads it back: an array whose entries share
+    memory (a writeable ``as_strided`` view) cannot hold the result and is refused.
+    Without one, the result is a fresh ``(m, N)`` buffer seen as (N, m).
     """
 
     def __init__(self, given: NDArray[Any] | None, N: int, m: int, dtype: Any, name: str,
                  wanted: bool) -> None:
         self.target: NDArray[Any] | None = None
+        self.name = name
         if given is not None:
             if not isinstance(given, np.ndarray) or given.shape != (N, m) \
                     or given.dtype != dtype or not given.flags.writeable:
@@ -637,7 +639,13 @@ class _CableMajor:
         """The (N, m) result, copied into the caller's array where it was not written
         in place."""
         if self.target is not None:
-            self.target[...] = self._buf.T
+            want = self._buf.T
+            self.target[...] = want
+            # only a self-overlapping array reads back otherwise (the in-place layout
+            # above cannot overlap itself); NaN marks a flagged pose's unspecified entry
+            if not np.array_equal(self.target, want, equal_nan=True):
+                raise InvalidInputError(
+                    f"{self.name} must not overlap itself (its entries share memory)")
         return self.result
 
 

@@ -312,3 +312,23 @@ def test_out_arrays_the_kernel_cannot_write_are_refused(bad: str) -> None:
                                    np.zeros(2), rts_half_widths=np.full(2, 0.1),
                                    acvs_box=(lim[:, 0], lim[:, 1]), rt=1e-9, min_length=1e-9,
                                    want_mrcv=True, **kw)
+
+
+@pytest.mark.parametrize("strides", [(8, 8), (8, 0), (0, 8), (16, 8)])
+def test_a_self_overlapping_out_array_is_refused_not_filled_with_garbage(
+        strides: tuple[int, int]) -> None:
+    # a writeable view whose entries share memory (as_strided): the copy into it
+    # cannot hold the (N, m) result, and what it would return is not the MRCV
+    robot = load_robot("cogiro")
+    rng = np.random.default_rng(13)
+    lo, hi = np.asarray(robot.workspace_bounds, dtype=float).T
+    P = lo + (hi - lo) * rng.random((N, 3))
+    lim = np.asarray(robot.velocity_limits)
+    kw = dict(rts_half_widths=np.full(6, 0.3), acvs_box=(lim[:, 0], lim[:, 1]), rt=1e-9,
+              min_length=conditions._min_length(robot), want_mrcv=True)
+    args = (robot.exit_points, robot.attachment_points, "3R3T", P, np.eye(3), np.zeros(6))
+    mem = np.zeros(2 * N + 16)
+    out = np.lib.stride_tricks.as_strided(mem, shape=(N, 8), strides=strides)
+    assert out.flags.writeable
+    with pytest.raises(InvalidInputError, match="mrcv_out"):
+        _kernels.twist_margins(*args, mrcv_out=out, **kw)
