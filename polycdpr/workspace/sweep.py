@@ -179,11 +179,15 @@ def _empty_like_rows(value: NDArray[Any], n: int) -> NDArray[Any]:
 
 
 def _owns(value: NDArray[Any]) -> bool:
-    """Whether ``value`` is the whole of its memory: its own array, or a view of all
-    of one (the (N, m) view of a cable-major (m, N) array)."""
+    """Whether ``value`` is the whole of its memory: its own array, or the transpose of
+    one (the (N, m) view of a cable-major (m, N) array, as the fused kernels return
+    it).  Any other view (a slice of a condition's per-pose input, say) is not: the
+    result would share memory with what it was sliced from."""
     base = value.base
-    return base is None or (isinstance(base, np.ndarray) and base.base is None
-                            and base.nbytes == value.nbytes)
+    return base is None or (
+        isinstance(base, np.ndarray) and base.base is None and value.ndim == 2
+        and base.shape == value.shape[::-1] and base.strides == value.strides[::-1]
+        and base.__array_interface__["data"][0] == value.__array_interface__["data"][0])
 
 
 def _put(target: NDArray[Any], rows: slice, value: Any) -> None:

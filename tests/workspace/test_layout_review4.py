@@ -15,6 +15,7 @@ import importlib
 import io
 from collections.abc import Iterator
 from contextlib import redirect_stdout
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -243,3 +244,75 @@ def test_grid_reshape_of_a_cable_major_mrcv(kernel_poses: list[int]) -> None:
     np.testing.assert_array_equal(fast.reshape(fast.mrcv)[..., 2],
                                   fast.reshape(fast.mrcv[:, 2]))
     np.testing.assert_array_equal(fast.labels(), slow.labels())
+
+
+@dataclass(frozen=True)
+class _Below:
+    """A condition with a per-pose input (a height limit per pose) it also reports as a
+    metric: the documented ``n_poses`` / ``for_rows`` pattern."""
+
+    limit: np.ndarray
+    rows: Any = None  # set by for_rows (a sweep calls it before each chunk)
+    name: str = "below"
+    units: str = "m"
+    method: str = "height"
+    metric_names: tuple[str, ...] = ("limit",)
+    constraint: str = "height"
+
+    @property
+    def n_poses(self) -> int:
+        return len(self.limit)
+
+    def for_rows(self, rows: slice) -> _Below:
+        return _Below(self.limit, rows)
+
+    def evaluate(self, robot: Any, positions: Any, orientation: Any) -> Any:
+        assert self.rows is not None
+        lim = self.limit[self.rows]
+        margin = lim - np.asarray(positions)[:, 2]
+        return conditions.ConditionResult(margin >= 0, margin, None, self.method,
+                                          metrics={"limit": lim})
+
+    def margin_scale(self, robot: Any) -> float:
+        return 1.0
+
+    def describe(self, robot: Any) -> dict[str, Any]:
+        return {"name": self.name}
+
+
+@pytest.mark.parametrize("scheduler", [None, "threads"])
+def test_writing_into_a_result_leaves_the_conditions_inputs_alone(
+        cog: CableRobot, scheduler: str | None) -> None:
+    # a one-chunk sweep adopts a chunk's own arrays without a copy; a view of a
+    # condition's per-pose input is not its own (writing into the result would
+    # change the condition, and the next sweep's verdicts)
+    if scheduler is not None:
+        pytest.importorskip("dask")
+    P = np.column_stack([np.zeros(50), np.zeros(50), np.linspace(1.0, 3.0, 50)])
+    cond = _Below(np.full(50, 2.0))
+    first = workspace.sweep(cog, (P, np.eye(3)), cond, scheduler=scheduler)
+    assert 0 < first.feasible.sum() < 50
+    assert not np.shares_memory(first.metrics["limit"], cond.limit)
+    first.metrics["limit"][:] = -1.0
+    again = workspace.sweep(cog, (P, np.eye(3)), cond, scheduler=scheduler)
+    np.testing.assert_array_equal(again.feasible, first.feasible)
+    np.testing.assert_array_equal(cond.limit, 2.0)
+
+
+def test_a_one_chunk_kernel_sweep_keeps_the_kernels_arrays(cog: CableRobot,
+                                                           kernel_poses: list[int]) -> None:
+    # the kernel's fresh cable-major MRCV is the sweep's own: adopted, not copied
+    seen: list[Any] = []
+    real = conditions.TwistCondition._by_kernel
+
+    def spy(self: Any, *args: Any, **kw: Any) -> Any:
+        res = real(self, *args, **kw)
+        seen.append(res.metrics["mrcv"])
+        return res
+
+    P, R = _poses(cog, 1500, seed=8)
+    mp = pytest.MonkeyPatch()
+    with mp.context() as m:
+        m.setattr(conditions.TwistCondition, "_by_kernel", spy)
+        ws = workspace.sweep(cog, (P, R), _conds(True, False))
+    assert kernel_poses == [1500] and ws.mrcv is seen[0] and ws.mrcv.flags.f_contiguous
