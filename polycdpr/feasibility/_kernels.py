@@ -641,12 +641,26 @@ class _CableMajor:
         if self.target is not None:
             want = self._buf.T
             self.target[...] = want
-            # only a self-overlapping array reads back otherwise (the in-place layout
-            # above cannot overlap itself); NaN marks a flagged pose's unspecified entry
-            if not np.array_equal(self.target, want, equal_nan=True):
+            # only a self-overlapping array reads back otherwise (NaN: a flagged pose's
+            # unspecified entry); a nested layout cannot overlap, so is not read
+            if not _nested(self.target) and not np.array_equal(self.target, want,
+                                                               equal_nan=True):
                 raise InvalidInputError(
                     f"{self.name} must not overlap itself (its entries share memory)")
         return self.result
+
+
+def _nested(a: NDArray[Any]) -> bool:
+    """Whether each axis of ``a`` steps over the whole extent of the axes with smaller
+    strides (so that no two entries share memory): any C- or F-ordered array and its
+    slices, transposes and reversals."""
+    extent = a.itemsize
+    for step, n in sorted((abs(s), n) for s, n in zip(a.strides, a.shape, strict=True)
+                          if n > 1):
+        if step < extent:
+            return False
+        extent = step * (n - 1) + extent
+    return True
 
 
 def twist_margins(

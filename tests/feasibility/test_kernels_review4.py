@@ -332,3 +332,18 @@ def test_a_self_overlapping_out_array_is_refused_not_filled_with_garbage(
     assert out.flags.writeable
     with pytest.raises(InvalidInputError, match="mrcv_out"):
         _kernels.twist_margins(*args, mrcv_out=out, **kw)
+
+
+def test_an_interleaved_layout_that_does_not_overlap_is_accepted() -> None:
+    # entries at 3k + 2i items: no two share memory, though neither axis steps over
+    # the other's extent (the read-back, not the layout, decides)
+    want = np.arange(6.0).reshape(2, 3) + 1.0
+    mem = np.zeros(8)
+    given = np.lib.stride_tricks.as_strided(mem, shape=(2, 3), strides=(24, 16))
+    cm = _kernels._CableMajor(given, 2, 3, np.float64, "mrcv_out", True)
+    for k in range(2):
+        for i in range(3):
+            cm.flat[i * cm.stride + k] = want[k, i]
+    assert cm.finish() is given
+    np.testing.assert_array_equal(given, want)
+    assert not _kernels._nested(given) and _kernels._nested(np.zeros((3, 2)).T[::-1])
