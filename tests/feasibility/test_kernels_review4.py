@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from polycdpr import twist, workspace
+from polycdpr import tolerance, twist, workspace
 from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
 from polycdpr.feasibility import _kernels
 from polycdpr.robot import CableRobot, load_robot
@@ -347,3 +347,59 @@ def test_an_interleaved_layout_that_does_not_overlap_is_accepted() -> None:
     assert cm.finish() is given
     np.testing.assert_array_equal(given, want)
     assert not _kernels._nested(given) and _kernels._nested(np.zeros((3, 2)).T[::-1])
+
+
+def _short_cable_poses(robot: CableRobot, length: float, rng: np.random.Generator
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Poses with cable 3 of ``length`` and one rotation per pose."""
+    a, b = np.asarray(robot.exit_points), np.asarray(robot.attachment_points)
+    R = Rotation.from_rotvec(rng.normal(size=(N, 3)) * 0.3).as_matrix()
+    u = rng.normal(size=(N, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    return a[2] - R @ b[2] - u * length, R
+
+
+@pytest.mark.parametrize("length", [1e-8, 1e-6, 1e-5])
+def test_short_cables_are_flagged_where_the_kernel_cannot_certify_its_accuracy(
+        length: float) -> None:
+    # l = (a - p) - R b has an error of a few ulps of |a| + |p| + |b|, so a cable much
+    # shorter than the coordinates has a direction known to eps·S/|l| only, and R b
+    # per pose rounds differently in the kernel and in the robot model: on a pose it
+    # does not flag, the kernel's MRCV and margin must still be the numpy path's to
+    # ACCURACY of the scale
+    robot = load_robot("cogiro")
+    P, R = _short_cable_poses(robot, length, np.random.default_rng(17))
+    rts = Box(-np.full(6, 0.3), np.full(6, 0.3))
+    lim = np.asarray(robot.velocity_limits)
+    mg, ok, mrcv, fb = _kernels.twist_margins(
+        robot.exit_points, robot.attachment_points, "3R3T", P, R, np.zeros(6),
+        rts_half_widths=np.full(6, 0.3), acvs_box=(lim[:, 0], lim[:, 1]), rt=1e-9,
+        min_length=conditions._min_length(robot), want_mrcv=True)
+    slow = workspace.twist_condition(rts, use_kernels=False).evaluate(robot, P, R)
+    scale = np.maximum(slow.metrics["mrcv"].max(axis=1), np.abs(lim).max())
+    good = ~fb
+    assert mrcv is not None
+    np.testing.assert_array_less(np.abs(mrcv - slow.metrics["mrcv"]).max(axis=1)[good],
+                                 AGREE * scale[good])
+    np.testing.assert_array_less(np.abs(mg - slow.margin)[good], AGREE * scale[good])
+    np.testing.assert_array_equal(ok[good], slow.feasible[good])
+
+
+def test_a_verdict_on_a_short_cable_is_the_numpy_paths() -> None:
+    # the ACVS widened so that the verdict threshold falls between the two
+    # evaluations' margins at the pose where they differ most: the kernel called it
+    # feasible, the numpy path infeasible, and the kernel had not flagged it
+    robot = load_robot("cogiro")
+    P, R = _short_cable_poses(robot, 1e-8, np.random.default_rng(0))
+    rts = Box(-np.full(6, 0.3), np.full(6, 0.3))
+    lim = np.asarray(robot.velocity_limits)
+    fast, slow = _both(robot, P, R, rts, Box(lim[:, 0], lim[:, 1]))
+    k = int(np.argmax(np.abs(fast.margin - slow.margin)))
+    mid = 0.5 * (fast.margin[k] + slow.margin[k])
+    rt = tolerance.rtol()
+    delta = (-rt * 2.0 - mid) / (1.0 + rt)  # mid + delta = -rt * (2 + delta): the threshold
+    acvs = Box(lim[:, 0] - delta, lim[:, 1] + delta)
+    fast, slow = _both(robot, P, R, rts, acvs)
+    assert abs(slow.margin[k] + rt * (2.0 + delta)) < 1e-9  # at the threshold
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    np.testing.assert_array_equal(fast.violations, slow.violations)
