@@ -403,3 +403,27 @@ def test_a_verdict_on_a_short_cable_is_the_numpy_paths() -> None:
     assert abs(slow.margin[k] + rt * (2.0 + delta)) < 1e-9  # at the threshold
     np.testing.assert_array_equal(fast.feasible, slow.feasible)
     np.testing.assert_array_equal(fast.violations, slow.violations)
+
+
+def test_near_singular_and_rank_deficient_poses_are_the_numpy_path(
+        kernel_poses: list[int]) -> None:
+    # a point mass in (and just off) the plane of its four exit points, and a planar
+    # point on (and just off) the line of its three: J of rank 2 and 1 there
+    flat = CableRobot([[0, 0, 1], [2, 0, 1], [2, 2, 1], [0, 2, 1]], np.zeros((4, 3)), "3T",
+                      velocity_limits=np.tile([-1.0, 1.0], (4, 1)),
+                      tension_limits=np.tile([1.0, 100.0], (4, 1)))
+    line = CableRobot([[0.0, 0.0], [4.0, 0.0], [8.0, 0.0]], np.zeros((3, 2)), "2T",
+                      velocity_limits=np.tile([-1.0, 1.0], (3, 1)),
+                      tension_limits=np.tile([1.0, 10.0], (3, 1)))
+    rng = np.random.default_rng(21)
+    off = rng.choice([0.0, 1e-12, -1e-9, 1e-6, 1e-3, 0.3], N)
+    for robot, P in ((flat, np.column_stack([rng.uniform(0.2, 1.8, (N, 2)), 1.0 + off])),
+                     (line, np.column_stack([rng.uniform(0.5, 7.5, N), off]))):
+        d = robot.dp
+        c = rng.uniform(-0.1, 0.1, d)
+        for rts in (_at_median(robot, P, None, lambda s, c=c: Box(s * (c - 1), s * (c + 1))),
+                    _at_median(robot, P, None, lambda s, c=c: Ball(s * c, s))):
+            fast, slow = _both(robot, P, None, rts)
+            assert slow.feasible.any() and not slow.feasible.all()
+            _agree(fast, slow, robot)
+    assert kernel_poses == [N] * 4
