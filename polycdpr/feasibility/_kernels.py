@@ -24,9 +24,10 @@ the ACVS as a box ``(lo, hi)`` (m,) each or as unit-norm rows ``C`` (R, m),
 
 Every function returns ``(margin (N,), verdict (N,), mrcv (N, m) or None,
 fallback (N,))``.  ``fallback[k]`` is True where the kernel cannot certify pose k
-(a zero-length cable, a cable shorter than ``ROUNDING · (|a| + |b| + |p|) /
-accuracy`` whose direction is not known to ``accuracy``, a non-finite product, a
-margin within its rounding error of the verdict threshold): the caller must
+(a zero-length cable, a cable of a turning platform shorter than
+``ROUNDING · max|b| / accuracy``, whose direction the rounding of ``R b`` leaves
+uncertain beyond ``accuracy``, a non-finite product, a margin within its rounding
+error of the verdict threshold): the caller must
 evaluate those poses with the numpy path, which raises the right error or decides
 them; their other entries are unspecified.  On every other pose the margin equals
 the numpy path's to within ``accuracy * scale`` (scale: the largest |quantity| compared, as in
@@ -262,8 +263,7 @@ def _box_cable(spatial: bool, kind: int, L: int, ax: float, ay: float, az: float
 @numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind: int,
                       c6: Array, h6: Array, E: Array, lo: Array, hi: Array, rt: float,
-                      min_sq: float, short: float, coef: float, acc: float, dmax: float,
-                      want_mrcv: bool,
+                      min_sq: float, acc: float, dmax: float, want_mrcv: bool,
                       want_viol: bool, margin: Array, verdict: BoolArray, mflat: Array,
                       mS: int, vflat: BoolArray, vS: int, flag: BoolArray) -> None:
     """The hot path (box or coordinate-ellipsoid RTS, box ACVS), poses innermost
@@ -356,11 +356,10 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             near[q] = acc * scale
             margin[k] = mg[q]
             verdict[k] = mg[q] >= -thr
-            # a zero-length cable or one too short for its direction to be known to
-            # acc, an overflow, or a margin the rounding could put on the other side
-            # of the threshold: the numpy path decides (or raises)
-            ln = short + coef * max(abs(px[q]), abs(py[q]), abs(pz[q]))
-            flag[k] = ((not (sqmin[q] > max(min_sq, ln * ln))) | (not math.isfinite(chk[q]))
+            # a zero-length cable (or one too short for its direction to be the numpy
+            # path's to acc), an overflow, or a margin the rounding could put on the
+            # other side of the threshold: the numpy path decides (or raises)
+            flag[k] = ((not (sqmin[q] > min_sq)) | (not math.isfinite(chk[q]))
                        | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale))
         if want_viol:
             # cable i is broken when its slack is below -thr (the numpy mask; on a
@@ -383,8 +382,7 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
 def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
                   c: Array, h: Array, G: Array, zono: bool, ell: bool, Lall: Array,
                   boff: NDArray[np.int64], box_acvs: bool, lo: Array, hi: Array, C: Array, d: Array,
-                  rt: float, min_sq: float, short: float, coef: float, acc: float,
-                  dmax: float,
+                  rt: float, min_sq: float, acc: float, dmax: float,
                   want_mrcv: bool, margin: Array, verdict: BoolArray, mflat: Array,
                   mS: int, flag: BoolArray) -> None:
     N = P.shape[0]
@@ -408,17 +406,12 @@ def _twist_kernel(code: int, n: int, a: Array, b: Array, P: Array, rot: Array,
         stop = min(start + BLOCK, N)
         for k in range(start, stop):
             kr = 0 if const_rot else k
-            pm = 0.0
-            for j in range(P.shape[1]):
-                pm = max(pm, abs(P[k, j]))
-            ln = short + coef * pm
-            lim2 = max(min_sq, ln * ln)
-            bad = not (lim2 < math.inf)  # a non-finite position
+            bad = False
             big = dmax
             chk = 0.0  # an inf or NaN anywhere stays in this sum (min/max would drop a NaN)
             for i in range(m):
                 sq = _column(code, a, b, P, rot, k, kr, i, w)
-                if not (sq > lim2):
+                if not (sq > min_sq):
                     bad = True
                 # J_i = -w_i (eq. (6)); its range over the RTS: J_i c ± radius
                 mid = 0.0
@@ -718,9 +711,9 @@ def twist_margins(
     rt : float
         Relative tolerance of the verdict.
     min_length : float
-        A cable of this length or shorter flags the pose (as does one shorter than
-        ``ROUNDING · (max|a| + max|b| + |p|_∞) / accuracy``, whose direction the
-        rounding of ``(a - p) - R b`` leaves uncertain beyond ``accuracy``).
+        A cable of this length or shorter flags the pose (as does, for 1R2T and
+        3R3T, one shorter than ``ROUNDING · max|b| / accuracy``, whose direction the
+        rounding of ``R b`` leaves uncertain beyond ``accuracy``).
     want_mrcv : bool
         Also return the MRCV ``max_{t in RTS} |J_i t|`` (N, m).
     accuracy : float
@@ -809,12 +802,13 @@ def twist_margins(
         flag = np.empty(N, dtype=np.bool_)
     hot = acvs_box is not None and (rts_half_widths is not None or E is not None)
     want_viol = violations_out is not None
-    # a cable shorter than ROUNDING · (|a| + |b| + |p|) / accuracy has a direction not
-    # known to accuracy: l = (a - p) - R b carries a few ulps of those, and R b rounds
-    # differently here than in the robot model's products; such poses are flagged
-    coef = _ROUNDING / max(float(accuracy), _TINY)
-    short = coef * sum(float(np.abs(x).max(initial=0.0)) for x in (a, b))
-    min_sq = float(min_length) ** 2
+    # R b of a turning platform rounds differently here than in the robot model (its
+    # GEMM, numpy's cos and sin): a few ulps of |b| in l = (a - p) - R b (the rest of
+    # l and of its direction is the same arithmetic), so the direction of a cable
+    # shorter than ROUNDING · max|b| / accuracy is not the numpy path's to accuracy
+    short = _ROUNDING * float(np.abs(b).max(initial=0.0)) / max(float(accuracy), _TINY) \
+        if code in (1, 3) else 0.0
+    min_sq = max(float(min_length), short) ** 2
     if want_viol and not hot:
         raise InvalidInputError(
             "violations_out needs a box ACVS and a box or coordinate-ball RTS")
@@ -828,12 +822,12 @@ def twist_margins(
         h6[:n] = h
         _twist_box_kernel(code, a, b, P, rot, 0 if E is None else 1, c6, h6,
                           np.zeros((2, 6)) if E is None else E, lo, hi, float(rt),
-                          min_sq, short, coef, float(accuracy), max(dmax, _TINY),
+                          min_sq, float(accuracy), max(dmax, _TINY),
                           bool(want_mrcv), want_viol, margin, verdict, mrcv.flat, mrcv.stride,
                           viol.flat, viol.stride, flag)
     else:
         _twist_kernel(code, n, a, b, P, rot, c, h, G, zono, ell, Lall, boff,
-                      acvs_box is not None, lo, hi, C, d, float(rt), min_sq, short, coef,
+                      acvs_box is not None, lo, hi, C, d, float(rt), min_sq,
                       float(accuracy), max(dmax, _TINY), bool(want_mrcv), margin, verdict,
                       mrcv.flat, mrcv.stride, flag)
     viol.finish()

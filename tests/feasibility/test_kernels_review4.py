@@ -427,3 +427,27 @@ def test_near_singular_and_rank_deficient_poses_are_the_numpy_path(
             assert slow.feasible.any() and not slow.feasible.all()
             _agree(fast, slow, robot)
     assert kernel_poses == [N] * 4
+
+
+@pytest.mark.filterwarnings("ignore::polycdpr.errors.OutsideFrameWarning")
+def test_a_robot_far_from_the_origin_is_not_left_to_the_numpy_path() -> None:
+    # geo-referenced coordinates: (a - p) is the same arithmetic on both paths, so only
+    # R b decides which cables are too short to certify, not the size of a and p
+    cog = load_robot("cogiro")
+    shift = np.array([3e5, -2e5, 100.0])
+    far = CableRobot(np.asarray(cog.exit_points) + shift, cog.attachment_points, "3R3T",
+                     velocity_limits=cog.velocity_limits, tension_limits=cog.tension_limits)
+    rng = np.random.default_rng(23)
+    lo, hi = np.asarray(cog.workspace_bounds, dtype=float).T
+    P = lo + (hi - lo) * rng.random((N, 3)) + shift
+    R = _orientation(far, N, rng, True)
+    rts = _at_median(far, P, R, lambda s: Box(-np.full(6, s), np.full(6, s)))
+    lim = np.asarray(far.velocity_limits)
+    _, _, _, fb = _kernels.twist_margins(
+        far.exit_points, far.attachment_points, "3R3T", P, R, np.zeros(6),
+        rts_half_widths=np.asarray(rts.hi), acvs_box=(lim[:, 0], lim[:, 1]), rt=1e-9,
+        min_length=conditions._min_length(far))
+    assert fb.sum() <= N // 100
+    fast, slow = _both(far, P, R, rts)
+    assert slow.feasible.any() and not slow.feasible.all()
+    _agree(fast, slow, far)
