@@ -26,11 +26,13 @@ the ACVS as a box ``(lo, hi)`` (m,) each or as unit-norm rows ``C`` (R, m),
 
 Every function returns ``(margin (N,), verdict (N,), mrcv (N, m) or None,
 fallback (N,))``.  ``fallback[k]`` is True where the kernel cannot certify pose k
-(a zero-length cable, a non-finite product, a margin within its rounding error
-of the verdict threshold): the caller must evaluate those poses with the numpy
-path, which raises the right error or decides them; their other entries are
-unspecified.  On every other pose the margin equals the numpy path's to within
-``accuracy * scale`` (scale: the largest |quantity| compared, as in
+(a zero-length cable, a cable of a turning platform shorter than
+``ROUNDING · max|b| / accuracy``, whose direction the rounding of ``R b`` leaves
+uncertain beyond ``accuracy``, a non-finite product, a margin within its rounding
+error of the verdict threshold): the caller must
+evaluate those poses with the numpy path, which raises the right error or decides
+them; their other entries are unspecified.  On every other pose the margin equals
+the numpy path's to within ``accuracy * scale`` (scale: the largest |quantity| compared, as in
 :mod:`polycdpr.twist`) and the verdict is the numpy path's.
 
 The caller completes the flagged poses with the numpy path, e.g.::
@@ -382,8 +384,9 @@ def _twist_box_kernel(code: int, a: Array, b: Array, P: Array, rot: Array, kind:
             near[q] = acc * scale
             margin[k] = mg[q]
             verdict[k] = mg[q] >= -thr
-            # a zero-length cable, an overflow, or a margin the rounding could put
-            # on the other side of the threshold: the numpy path decides (or raises)
+            # a zero-length cable (or one too short for its direction to be the numpy
+            # path's to acc), an overflow, or a margin the rounding could put on the
+            # other side of the threshold: the numpy path decides (or raises)
             flag[k] = ((not (sqmin[q] > min_sq)) | (not math.isfinite(chk[q]))
                        | (not math.isfinite(scale)) | (abs(mg[q] + thr) <= acc * scale)
                        | rbad[q])
@@ -645,13 +648,15 @@ class _CableMajor:
     An array given by the caller whose columns are contiguous (``strides[0]`` one
     item, as ``np.empty((m, N)).T`` or a row range of it) is written in place
     through a flat view of its memory; any other is filled from a cable-major
-    buffer by :meth:`finish`.  Without one, the result is a fresh ``(m, N)``
-    buffer seen as (N, m).
+    buffer by :meth:`finish`, which reads it back: an array whose entries share
+    memory (a writeable ``as_strided`` view) cannot hold the result and is refused.
+    Without one, the result is a fresh ``(m, N)`` buffer seen as (N, m).
     """
 
     def __init__(self, given: NDArray[Any] | None, N: int, m: int, dtype: Any, name: str,
                  wanted: bool) -> None:
         self.target: NDArray[Any] | None = None
+        self.name = name
         if given is not None:
             if not isinstance(given, np.ndarray) or given.shape != (N, m) \
                     or given.dtype != dtype or not given.flags.writeable:
@@ -677,8 +682,28 @@ class _CableMajor:
         """The (N, m) result, copied into the caller's array where it was not written
         in place."""
         if self.target is not None:
-            self.target[...] = self._buf.T
+            want = self._buf.T
+            self.target[...] = want
+            # only a self-overlapping array reads back otherwise (NaN: a flagged pose's
+            # unspecified entry); a nested layout cannot overlap, so is not read
+            if not _nested(self.target) and not np.array_equal(self.target, want,
+                                                               equal_nan=True):
+                raise InvalidInputError(
+                    f"{self.name} must not overlap itself (its entries share memory)")
         return self.result
+
+
+def _nested(a: NDArray[Any]) -> bool:
+    """Whether each axis of ``a`` steps over the whole extent of the axes with smaller
+    strides (so that no two entries share memory): any C- or F-ordered array and its
+    slices, transposes and reversals."""
+    extent = a.itemsize
+    for step, n in sorted((abs(s), n) for s, n in zip(a.strides, a.shape, strict=True)
+                          if n > 1):
+        if step < extent:
+            return False
+        extent = step * (n - 1) + extent
+    return True
 
 
 def twist_margins(
@@ -727,7 +752,9 @@ def twist_margins(
     rt : float
         Relative tolerance of the verdict.
     min_length : float
-        A cable of this length or shorter flags the pose.
+        A cable of this length or shorter flags the pose (as does, for 1R2T and
+        3R3T, one shorter than ``ROUNDING · max|b| / accuracy``, whose direction the
+        rounding of ``R b`` leaves uncertain beyond ``accuracy``).
     want_mrcv : bool
         Also return the MRCV ``max_{t in RTS} |J_i t|`` (N, m).
     accuracy : float
@@ -821,6 +848,13 @@ def twist_margins(
         flag = np.empty(N, dtype=np.bool_)
     hot = acvs_box is not None and (rts_half_widths is not None or E is not None)
     want_viol = violations_out is not None
+    # R b of a turning platform rounds differently here than in the robot model (its
+    # GEMM, numpy's cos and sin): a few ulps of |b| in l = (a - p) - R b (the rest of
+    # l and of its direction is the same arithmetic), so the direction of a cable
+    # shorter than ROUNDING · max|b| / accuracy is not the numpy path's to accuracy
+    short = _ROUNDING * float(np.abs(b).max(initial=0.0)) / max(float(accuracy), _TINY) \
+        if code in (1, 3) else 0.0
+    min_sq = max(float(min_length), short) ** 2
     if want_viol and not hot:
         raise InvalidInputError(
             "violations_out needs a box ACVS and a box or coordinate-ball RTS")
@@ -834,12 +868,12 @@ def twist_margins(
         h6[:n] = h
         _twist_box_kernel(code, a, b, P, rot, 0 if E is None else 1, c6, h6,
                           np.zeros((2, 6)) if E is None else E, lo, hi, float(rt),
-                          float(min_length) ** 2, float(accuracy), max(dmax, _TINY),
+                          min_sq, float(accuracy), max(dmax, _TINY),
                           _rotation_tol(rotation_tol), bool(want_mrcv), want_viol, margin,
                           verdict, mrcv.flat, mrcv.stride, viol.flat, viol.stride, flag)
     else:
         _twist_kernel(code, n, a, b, P, rot, c, h, G, zono, ell, Lall, boff,
-                      acvs_box is not None, lo, hi, C, d, float(rt), float(min_length) ** 2,
+                      acvs_box is not None, lo, hi, C, d, float(rt), min_sq,
                       float(accuracy), max(dmax, _TINY), _rotation_tol(rotation_tol),
                       bool(want_mrcv), margin, verdict, mrcv.flat, mrcv.stride, flag)
     viol.finish()
