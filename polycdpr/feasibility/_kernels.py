@@ -631,6 +631,20 @@ def coordinate_ellipsoids(Ls: Sequence[Array], n: int) -> Array | None:
     return E
 
 
+def short_cable_sq(code: int, b: Array, min_length: float, accuracy: float) -> float:
+    """The squared length at or below which a kernel flags a cable: ``min_length``,
+    or for a turning platform (1R2T, 3R3T) ``ROUNDING · max|b| / accuracy`` if longer.
+
+    ``R b`` rounds differently in a kernel than in the robot model (its GEMM, numpy's
+    cos and sin): a few ulps of ``|b|`` in ``l = (a - p) - R b`` (the rest of ``l``
+    is the same arithmetic on both paths), so the direction of a shorter cable is
+    not the numpy path's to ``accuracy``.
+    """
+    short = _ROUNDING * float(np.abs(b).max(initial=0.0)) / max(float(accuracy), _TINY) \
+        if code in (1, 3) else 0.0
+    return max(float(min_length), short) ** 2
+
+
 def _rotation_tol(tol: float | None) -> float:
     """The kernels' ``rot_tol``: -1 (no check: the caller checked) or ``tol``."""
     if tol is None:
@@ -848,13 +862,7 @@ def twist_margins(
         flag = np.empty(N, dtype=np.bool_)
     hot = acvs_box is not None and (rts_half_widths is not None or E is not None)
     want_viol = violations_out is not None
-    # R b of a turning platform rounds differently here than in the robot model (its
-    # GEMM, numpy's cos and sin): a few ulps of |b| in l = (a - p) - R b (the rest of
-    # l and of its direction is the same arithmetic), so the direction of a cable
-    # shorter than ROUNDING · max|b| / accuracy is not the numpy path's to accuracy
-    short = _ROUNDING * float(np.abs(b).max(initial=0.0)) / max(float(accuracy), _TINY) \
-        if code in (1, 3) else 0.0
-    min_sq = max(float(min_length), short) ** 2
+    min_sq = short_cable_sq(code, b, min_length, accuracy)
     if want_viol and not hot:
         raise InvalidInputError(
             "violations_out needs a box ACVS and a box or coordinate-ball RTS")

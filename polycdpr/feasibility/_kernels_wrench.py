@@ -18,7 +18,9 @@ column built inline, O(N) memory); so does the calling contract, with these sets
 * ``external_wrench``: (n,) or (N, n), e.g. ``robot.gravity_wrench(positions,
   orientation)``.
 
-Poses flagged for the numpy path (``fallback``): a zero-length cable; a
+Poses flagged for the numpy path (``fallback``): a zero-length cable (for a
+turning platform, one too short for its direction to be the numpy path's to the
+accuracy: :func:`~polycdpr.feasibility._kernels.short_cable_sq`); a
 rank-deficient or nearly rank-deficient W (the AWS is lower-dimensional and
 needs its affine hull, :func:`polycdpr.sets.zonotope.zonotope_hrep`); a subset
 whose independence test sits within a factor 2 of the threshold; a failed dual
@@ -49,6 +51,7 @@ from polycdpr.feasibility._kernels import (
     _not_rotation,
     _rotation_tol,
     kernel_geometry,
+    short_cable_sq,
 )
 from polycdpr.sets._zonotope_kernels import use_dual_route
 
@@ -497,7 +500,8 @@ def wrench_margins(
     verdict = np.empty(N, dtype=np.bool_)
     flag = np.empty(N, dtype=np.bool_)
     _wrench_kernel(code, n, a, b, P, rot, cT, keep, hT, cR, GR, bool(rws_box), hR, we,
-                   float(rt), float(rws_size), float(min_length) ** 2, float(accuracy),
+                   float(rt), float(rws_size), short_cable_sq(code, b, min_length, accuracy),
+                   float(accuracy),
                    subsets, others, dual, _dual_signs(subsets, n),
                    _rotation_tol(rotation_tol), want_viol, margin, verdict, viol, flag)
     return margin, verdict, None, flag

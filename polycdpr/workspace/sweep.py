@@ -31,6 +31,7 @@ from polycdpr.errors import InvalidInputError, ZeroLengthCableError
 from polycdpr.feasibility import BatchFeasibility
 from polycdpr.robot.protocol import Robot
 from polycdpr.sets.base import ConvexSet
+from polycdpr.workspace import conditions as _condition_module
 from polycdpr.workspace.conditions import Condition, twist_condition, wrench_condition
 from polycdpr.workspace.poses import LazyGrid, PoseGrid, _LazyPoses, _Poses, _poses
 from polycdpr.workspace.result import WorkspaceResult
@@ -433,7 +434,9 @@ def sweep(
         # a first chunk of the usual size when more than one big one follows: the
         # sweep takes its arrays' shapes and layout from it, and the big chunks are
         # then written into them in place (only the small one is copied)
-        first = min(chunk, N) if N > big else N
+        # (at least KERNEL_MIN_POSES, so that the kernel, not the numpy path, lays out
+        # the arrays)
+        first = min(max(chunk, _condition_module.KERNEL_MIN_POSES), N) if N > big else N
         chunks = [slice(0, first)] + [slice(s, min(s + big, N)) for s in range(first, N, big)]
     try:
         for rows in chunks:

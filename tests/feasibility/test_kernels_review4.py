@@ -387,6 +387,39 @@ def test_short_cables_are_flagged_where_the_kernel_cannot_certify_its_accuracy(
     np.testing.assert_array_equal(ok[good], slow.feasible[good])
 
 
+@pytest.mark.parametrize("length", [1e-8, 1e-6, 1e-5])
+def test_short_cables_in_the_wrench_kernel(length: float) -> None:
+    # the wrench kernel builds W from the same inline columns: on a pose it does not
+    # flag, its capacity margin is the numpy path's to ACCURACY of the pose's scale
+    from polycdpr import feasibility, wrench
+    from polycdpr.feasibility import _kernels_wrench, as_batch
+    from polycdpr.feasibility.forms import ZonotopeForm
+
+    robot = load_robot("cogiro")
+    P, R = _short_cable_poses(robot, length, np.random.default_rng(19))
+    tl = np.asarray(robot.tension_limits)
+    rws = Box(-np.full(6, 20.0), np.full(6, 20.0))
+    req = feasibility.required_form("rws", rws, 6, "the wrench")
+    assert isinstance(req, ZonotopeForm)
+    mg, ok, _, fb = _kernels_wrench.wrench_margins(
+        robot.exit_points, robot.attachment_points, "3R3T", P, R, (tl[:, 0], tl[:, 1]),
+        req.c, req.G, rws_box=True, rws_size=req.size(), rt=tolerance.rtol(),
+        min_length=conditions._min_length(robot))
+    W = robot.wrench_matrix(P, R)
+    ref = as_batch(wrench.wrench_feasible(W, rws, Box(tl[:, 0], tl[:, 1]),
+                                          method="wrench-space"))
+    aws = (np.linalg.norm(W @ tl.mean(axis=1), axis=1)
+           + (np.linalg.norm(W, axis=1) * (tl[:, 1] - tl[:, 0]) / 2).sum(axis=1))
+    scale = np.maximum(aws, req.size())
+    good = ~fb
+    if length < 1e-4:
+        assert fb.all()  # shorter than ROUNDING · max|b| / ACCURACY on every pose
+    np.testing.assert_array_less(np.abs(mg - ref.margin)[good], AGREE * scale[good] + 1e-300)
+    np.testing.assert_array_equal(ok[good], ref.feasible[good])
+    assert _kernels.short_cable_sq(3, np.asarray(robot.attachment_points), 0.0, 1e-12) \
+        > (1e-4) ** 2
+
+
 def test_a_verdict_on_a_short_cable_is_the_numpy_paths() -> None:
     # the ACVS widened so that the verdict threshold falls between the two
     # evaluations' margins at the pose where they differ most: the kernel called it

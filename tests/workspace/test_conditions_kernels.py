@@ -187,7 +187,10 @@ def test_kernel_sweeps_take_large_chunks(counts: dict[str, int],
     assert calls == [3 * N]  # one chunk: the kernel writes the whole sweep in place
     monkeypatch.setattr(sweep_module, "KERNEL_CHUNK", 1400)
     got = workspace.sweep(robot, P, [cond], chunk_size=500)
-    assert calls == [3 * N, 1400, 1400]  # the last 500 poses: below KERNEL_MIN_POSES
+    # a first chunk of KERNEL_MIN_POSES (not of chunk_size: the kernel, not the numpy
+    # path, lays out the sweep's arrays), one of KERNEL_CHUNK, and the last 876 poses
+    # below KERNEL_MIN_POSES (the numpy path)
+    assert calls == [3 * N, conditions.KERNEL_MIN_POSES, 1400]
     np.testing.assert_array_equal(got.feasible, ref.feasible)
     np.testing.assert_array_equal(got.violations, ref.violations)
     np.testing.assert_allclose(got.margin, ref.margin, rtol=0, atol=AGREE * 2.0)

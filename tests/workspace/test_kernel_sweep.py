@@ -323,3 +323,32 @@ def test_sweeps_refuse_non_rotations_as_the_numpy_path_does(
                                     type(c)(**{**c.__dict__, "use_kernels": kernels}))
                 msgs.append(str(err.value))
         assert len(set(msgs)) == 1 and "pose 700" in msgs[0], msgs
+
+
+def test_a_small_chunk_size_still_lets_the_kernel_lay_out_the_arrays(
+        monkeypatch: pytest.MonkeyPatch, random_poses: Callable[..., Any]) -> None:
+    # chunk_size below KERNEL_MIN_POSES: the first chunk is KERNEL_MIN_POSES poses, so
+    # the kernel (not the numpy path) decides the arrays' layout, and the big chunk
+    # after it is written in place
+    cog = load_robot("cogiro")
+    P, R = random_poses(cog, 3 * N, np.random.default_rng(31), True)
+    rts = _rts_for(cog, P, R, Box(-np.ones(6), np.ones(6)),
+                   Box(*np.asarray(cog.velocity_limits).T))
+    given: list[Any] = []
+    real = _kernels.twist_margins
+
+    def spy(*args: Any, **kw: Any) -> Any:
+        given.append((len(args[3]), kw.get("mrcv_out")))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(_kernels, "twist_margins", spy)
+    monkeypatch.setattr(importlib.import_module("polycdpr.workspace.sweep"), "KERNEL_CHUNK", 2 * N)
+    fast = workspace.sweep(cog, (P, R), workspace.twist_condition(rts), chunk_size=300)
+    assert [g[0] for g in given] == [conditions.KERNEL_MIN_POSES, 2 * N]
+    assert given[0][1] is None and fast.mrcv is not None
+    assert np.shares_memory(given[1][1], fast.mrcv) and fast.mrcv.strides[0] == 8
+    slow = workspace.sweep(cog, (P, R), workspace.twist_condition(rts, use_kernels=False))
+    np.testing.assert_array_equal(fast.feasible, slow.feasible)
+    np.testing.assert_array_equal(fast.violations, slow.violations)
+    assert slow.mrcv is not None
+    np.testing.assert_allclose(fast.mrcv, slow.mrcv, rtol=0.0, atol=AGREE)
