@@ -43,7 +43,7 @@ from polycdpr.errors import NumericalError
 if TYPE_CHECKING:
     import clarabel
 
-__all__ = ["LPResult", "Problem", "linprog", "quadprog", "simplex_point"]
+__all__ = ["LPResult", "Problem", "linprog", "quadprog", "simplex_point", "simplex_solve"]
 
 Status = Literal["optimal", "infeasible", "unbounded"]
 Array = NDArray[np.float64]
@@ -325,3 +325,39 @@ def simplex_point(A: Array, b: Array, E: Array, e: Array) -> Array | None:
     if (A @ x - b).max(initial=-np.inf) > floor or np.abs(E @ x - e).max(initial=0.0) > floor:
         return None
     return x
+
+
+def simplex_solve(
+    c: Array,
+    A_ub: Array | None,
+    b_ub: Array | None,
+    A_eq: Array | None,
+    b_eq: Array | None,
+    lower: Array | None = None,
+) -> Array | None:
+    """An optimal vertex of ``min c·x  s.t.  A_ub x <= b_ub, A_eq x = b_eq, x >= lower`` by HiGHS.
+
+    ``lower`` holds one bound per variable (``-inf`` for a free one; all free when
+    None).  None unless HiGHS reports an optimum: the second solver asked for a
+    certificate (a Farkas or Stiemke vector) that Clarabel's answer did not give;
+    the caller verifies whatever is returned.
+
+    Algorithm
+    ---------
+    HiGHS's dual simplex (Huangfu and Hall, Math. Prog. Comp., 2018): a vertex, so
+    the certificate has few non-zero entries, which eases its exact verification.
+    """
+    from scipy.optimize import linprog as highs
+
+    c = np.asarray(c, dtype=float).reshape(-1)
+    n = c.shape[0]
+    Au, bu, Ae, be = _as2d(A_ub, n), _as1d(b_ub), _as2d(A_eq, n), _as1d(b_eq)
+    lo = np.full(n, -np.inf) if lower is None else np.asarray(lower, dtype=float)
+    res = highs(
+        c, A_ub=Au if Au.shape[0] else None, b_ub=bu if Au.shape[0] else None,
+        A_eq=Ae if Ae.shape[0] else None, b_eq=be if Ae.shape[0] else None,
+        bounds=[(None if not np.isfinite(v) else float(v), None) for v in lo], method="highs",
+    )
+    if res.status != 0:
+        return None
+    return np.asarray(res.x, dtype=float)

@@ -10,7 +10,8 @@ Functions (all take plain numpy arrays; rows of ``A`` need not be normalised):
 ``interior_point(A, b, Aeq=None, beq=None) -> x | None``
     A point deep inside the set (a capped Chebyshev centre, refined in
     coordinates centred on it so that a set far from the origin is solved at
-    its own size); ``None`` when the set is empty.
+    its own size), verified; ``None`` when the set is empty, proved by an exact
+    Farkas certificate.
 ``chebyshev_ball(A, b, Aeq=None, beq=None, *, norms=None, r_max=None) -> LPResult``
     ``max r  s.t.  A x + r * norms <= b, Aeq x = beq, r >= 0 (, r <= r_max)``;
     ``x = result.x[:-1]``, ``r = result.x[-1]``.
@@ -23,7 +24,8 @@ Functions (all take plain numpy arrays; rows of ``A`` need not be normalised):
     The infinity-norm distance of each point (row of ``X``) to
     ``conv(V) + cone(R) + span(L)``: 0 for a member.
 ``is_positively_spanning(A, Aeq=None) -> bool``
-    Whether ``{y : A y <= 0, Aeq y = 0} = {0}`` (the H-polytope is bounded).
+    Whether ``{y : A y <= 0, Aeq y = 0} = {0}`` (the H-polytope is bounded),
+    either answer proved for the data (:mod:`._lp_certificates`).
 
 Every LP is solved in coordinates of unit size (Clarabel's stopping tests have
 absolute parts), through :func:`polycdpr.sets._lp.linprog` or a kept
@@ -40,7 +42,8 @@ from polycdpr import tolerance
 from polycdpr._linalg import magnitude as _scale
 from polycdpr._linalg import numerical_rank, range_basis, unit_rows
 from polycdpr.errors import InvalidInputError, NumericalError
-from polycdpr.sets._lp import LPResult, Problem, linprog, simplex_point
+from polycdpr.sets import _lp_certificates as cert
+from polycdpr.sets._lp import LPResult, Problem, linprog, simplex_point, simplex_solve
 
 __all__ = [
     "chebyshev_ball",
@@ -220,6 +223,13 @@ def interior_point(
     of the set from the origin: a unit box centred at 1e6 is then solved at
     size 1, not 1e6).
 
+    Both answers are verified.  A point is returned only if it satisfies every
+    (unit) row within ``lp_rtol()`` times the set's size seen from it
+    (``max |b - A x|``, at least the offsets its LP was solved at) plus the
+    rounding of evaluating the row (:func:`_is_point`).  ``None`` is returned only with an exact Farkas
+    certificate (:func:`polycdpr.sets._lp_certificates.farkas`): the data,
+    read as exact rationals, describe an empty set.
+
     Algorithm
     ---------
     The capped Chebyshev-centre LP (Boyd and Vandenberghe, "Convex
@@ -227,18 +237,24 @@ def interior_point(
     the previous answer while that shrinks the offsets tenfold or more (at
     most four rounds): the first round is accurate to Clarabel's tolerance
     relative to ``max |b|``, the next one relative to the set's size.  An
-    infeasibility verdict of any round is final (a set found empty on the
-    finer scale is empty within tolerance).
+    infeasibility verdict is checked by Farkas' lemma on Clarabel's
+    certificate of infeasibility (its dual ray), corrected and verified in
+    exact arithmetic; failing that, HiGHS's simplex is asked for a point (a
+    vertex within rounding of every row) and then for a Farkas vector of its
+    own, and last a vertex is computed from the rows Clarabel's certificate
+    leans on and checked in exact arithmetic (:func:`_verdict_of_infeasible`).
 
     Raises
     ------
     NumericalError
-        If an LP ends without a verdict in both Clarabel and HiGHS.
+        If an LP ends without a verdict in both Clarabel and HiGHS, or if
+        neither a point nor an emptiness certificate verifies.
     """
     A = np.asarray(A, dtype=float)
     n = A.shape[1]
-    An, bn, _ = _normalise(A, _as1d(b))
-    Ae, be, _ = _normalise(_as2d(Aeq, n), _as1d(beq))
+    b_, Ae_, be_ = _as1d(b), _as2d(Aeq, n), _as1d(beq)
+    An, bn, _ = _normalise(A, b_)
+    Ae, be, _ = _normalise(Ae_, be_)
     x = np.zeros(n)
     size = _scale(bn, be)
     for _ in range(4):
@@ -246,20 +262,91 @@ def interior_point(
         cap = _scale(b0, e0) or 1.0
         res = chebyshev_ball(An, b0, Ae, e0, r_max=cap)
         if res.status == "infeasible":
-            # an interior-point "infeasible" on a needle can be wrong: a simplex vertex
-            # that satisfies every row to rounding is a point, and the set is not empty
-            y = simplex_point(An, b0, Ae, e0)
-            if y is None:
-                return None
-            return x + y
+            return _verdict_of_infeasible((A, b_, Ae_, be_), (An, b0, Ae, e0), x, res)
         if res.status != "optimal":
             raise NumericalError(f"Chebyshev-centre LP ended {res.status} with a capped radius")
-        x = x + res.x[:-1]
+        x_prev, x = x, x + res.x[:-1]
         new = _scale(bn - An @ x, be - Ae @ x)
         if not new < 0.1 * size:
             break
         size = new
-    return x
+    # the last LP was accurate relative to its offsets (cap); the point before it may be
+    # the better one (a single point: the LP's answer is noise around it)
+    for point in (x, x_prev):
+        if _is_point(An, bn, Ae, be, point, cap):
+            return point
+    y = simplex_point(An, bn - An @ x, Ae, be - Ae @ x)
+    if y is not None:
+        return x + y
+    raise NumericalError(
+        "non-emptiness unverified: the Chebyshev centre leaves a row beyond the tolerance "
+        "and HiGHS finds no point"
+    )
+
+
+def _is_point(A: Array, b: Array, E: Array, e: Array, x: Array, scale: float) -> bool:
+    """Whether ``x`` satisfies the unit rows within ``lp_rtol()`` of the set's size.
+
+    ``a·x - b <= lp_rtol() * size + ROUNDING * (|a|·|x| + |b|)`` (and ``|E x - e|``
+    alike), ``size = max(|b - A x|, |e - E x|, scale)`` with ``scale`` the offsets the
+    LP that produced ``x`` was solved at: the LP's accuracy relative to its own
+    size, plus the rounding floor of evaluating the rows.
+    """
+    slack_a, slack_e = b - A @ x, e - E @ x
+    size = max(_scale(slack_a, slack_e), scale)
+    t = tolerance.lp_rtol()
+    ok_a = -slack_a <= t * size + tolerance.ROUNDING * (np.abs(A) @ np.abs(x) + np.abs(b))
+    ok_e = np.abs(slack_e) <= t * size + tolerance.ROUNDING * (np.abs(E) @ np.abs(x) + np.abs(e))
+    return bool(ok_a.all() and ok_e.all())
+
+
+def _verdict_of_infeasible(
+    data: tuple[Array, Array, Array, Array],
+    scaled: tuple[Array, Array, Array, Array],
+    x: Array,
+    res: LPResult,
+) -> Array | None:
+    """None (empty) with a verified Farkas certificate, a verified point, or NumericalError.
+
+    ``data`` are the rows as given (the certificate is checked on them: normalising
+    rounds), ``scaled`` the unit rows shifted by ``x`` that the LP saw, ``res`` the
+    Chebyshev-centre LP that reported infeasibility: its multipliers of the rows
+    ``A x + r ||a|| <= b`` (and the equalities) are, with the unit rows' norms
+    divided out, a Farkas vector of the original system (the radius column only
+    adds a non-negative term).
+    """
+    A, b, E, e = data
+    An, b0, Ae, e0 = scaled
+    m, p = A.shape[0], E.shape[0]
+    nA = np.linalg.norm(A, axis=1)
+    nE = np.linalg.norm(E, axis=1)
+    dA, dE = np.where(nA > 0, nA, 1.0), np.where(nE > 0, nE, 1.0)
+    if cert.farkas(A, b, E, e, res.z[:m] / dA, res.y[:p] / dE):
+        return None
+    # an interior-point "infeasible" on a needle can be wrong: a simplex vertex that
+    # satisfies every row to rounding is a point, and the set is not empty
+    y = simplex_point(An, b0, Ae, e0)
+    if y is not None:
+        return x + y
+    # the second solver's own Farkas vector: a vertex of
+    # {y >= 0, A^T y + E^T z = 0, b^T y + e^T z >= -1}, minimising b^T y + e^T z
+    k = An.shape[0]
+    c = np.concatenate([b0, e0])
+    w = simplex_solve(
+        c, -c[None, :], np.ones(1), np.hstack([An.T, Ae.T]), np.zeros(An.shape[1]),
+        lower=np.concatenate([np.zeros(k), np.full(p, -np.inf)]),
+    )
+    if w is not None and cert.farkas(A, b, E, e, w[:k] / dA, w[k:] / dE):
+        return None
+    # a vertex proved exactly, from the rows the (wrong) certificate leans on
+    z = np.abs(res.z[:m])
+    v = cert.exact_vertex(A, b, E, e, np.argsort(-z, kind="stable"))
+    if v is not None:
+        return v
+    raise NumericalError(
+        "emptiness undecided: the LP reports the set infeasible, but no Farkas certificate "
+        "verifies and no solver finds a point"
+    )
 
 
 def implicit_equalities(
@@ -426,82 +513,110 @@ def hull_distance(
 
 
 def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
-    """Whether ``{y : A y <= 0, Aeq y = 0}`` is ``{0}``.
+    """Whether ``{y : A y <= 0, Aeq y = 0}`` is ``{0}``, each answer verified.
+
+    ``True`` only with a Stiemke certificate that is proved for the data as given
+    (:func:`polycdpr.sets._lp_certificates.stiemke`: a floating-point error bound,
+    or an exact correction), ``False`` only with a recession direction proved
+    exactly (:func:`polycdpr.sets._lp_certificates.recession_ray`), or when there
+    are fewer rows than columns (a null space exists).
 
     Algorithm
     ---------
-    Stiemke's lemma: the cone is ``{0}`` iff ``[A; Aeq]`` has full column rank
-    and some ``l >= 1`` gives ``A^T l`` in the row space of ``Aeq``
-    (``A^T l + Aeq^T u = 0``): one feasibility LP.
+    Stiemke's lemma (Schrijver, "Theory of linear and integer programming",
+    1986, section 7.8): the cone is ``{0}`` iff ``[A; Aeq]`` has full column rank
+    and some ``l > 0`` gives ``A^T l + Aeq^T u = 0``.  The LP ``l >= 1`` by
+    Clarabel gives the certificate, verified; failing that, directions of the
+    cone cut by a box (:func:`_ray_candidates`) are verified as rays; then
+    the certificate with ``l = 1`` off a basis (exact for ``d + 1`` rows in R^d)
+    and HiGHS's vertex of the same LP are tried.
+
+    Raises
+    ------
+    NumericalError
+        When neither a certificate of boundedness nor a ray verifies (an LP
+        that cannot decide, e.g. beyond aspect ratios the data resolve).
     """
     A = np.asarray(A, dtype=float)
     m, n = A.shape
     Ae = _as2d(Aeq, n)
-    An, _, nz = _normalise(A, np.zeros(m))
-    An = An[nz]
+    nrm = np.linalg.norm(A, axis=1)
+    nz = nrm > 0
+    # the rows as given are what certificates are proved for; the LPs see unit rows
+    Ao = A[nz]
+    An = Ao / nrm[nz, None]
     stacked = np.vstack([An, Ae])
     if stacked.shape[0] < n:
-        return False
-    s = np.linalg.svd(stacked, compute_uv=False)
-    if numerical_rank(s, stacked.shape) < n:
-        # numerically rank-deficient rows: a line, unless the rows are only nearly parallel
-        return not _recession_ray_exists(An, Ae)
+        return False  # fewer rows than columns: a null space, exactly
     k, p = An.shape[0], Ae.shape[0]
-    if k == 0:
-        return True  # full-rank equalities: a point
-    # variables (l (k), u (p)); A^T l + Aeq^T u = 0 ; l >= 1
-    res = linprog(
-        np.zeros(k + p),
-        np.hstack([-np.eye(k), np.zeros((k, p))]),
-        -np.ones(k),
-        np.hstack([An.T, Ae.T]),
-        np.zeros(n),
-    )
-    if res.status == "optimal":
+    s = np.linalg.svd(stacked, compute_uv=False)
+    if numerical_rank(s, stacked.shape) == n:
+        if k == 0:
+            if cert.stiemke(Ao, Ae):
+                return True  # full-rank equalities: a point
+        else:
+            # variables (l (k), u (p)); A^T l + Aeq^T u = 0 ; l >= 1
+            res = linprog(
+                np.zeros(k + p),
+                np.hstack([-np.eye(k), np.zeros((k, p))]),
+                -np.ones(k),
+                np.hstack([An.T, Ae.T]),
+                np.zeros(n),
+            )
+            if res.status == "optimal" and cert.stiemke(
+                Ao, Ae, res.x[:k] / nrm[nz], res.x[k:]
+            ):
+                return True
+    for r in _ray_candidates(An, Ae):
+        if cert.recession_ray(Ao, Ae, r):
+            return False
+    if cert.stiemke(Ao, Ae):
         return True
-    return not _recession_ray_exists(An, Ae)
+    if k:
+        w = simplex_solve(
+            np.zeros(k + p), None, None, np.hstack([An.T, Ae.T]), np.zeros(n),
+            lower=np.concatenate([np.ones(k), np.full(p, -np.inf)]),
+        )
+        if w is not None and cert.stiemke(Ao, Ae, w[:k] / nrm[nz], w[k:]):
+            return True
+    raise NumericalError(
+        "boundedness undecided: neither a Stiemke certificate nor a recession direction "
+        "verifies on the data"
+    )
 
 
-def _recession_ray_exists(A: Array, E: Array) -> bool:
-    """Confirm a "not bounded" verdict: a direction ``y != 0`` with ``A y <= 0, E y = 0``.
+def _ray_candidates(A: Array, E: Array) -> list[Array]:
+    """Directions that may be rays of ``{y : A y <= 0, E y = 0}`` (rows of unit norm), best first.
 
-    The multipliers of Stiemke's LP can need a range of 1e12 on a bounded set
-    of that aspect ratio, which the solver reads as infeasible.  Here the cone
-    is cut by the box ``|y|_inf <= 1`` and maximised along ``±e_j``: the optimal
-    vertices are polished to exact ones (:func:`_polish_vertex`), so a cone
-    ``{0}`` gives values 0 to rounding and a real ray gives a value of order 1.
-    A value in between is not decided: :class:`NumericalError`.
+    The cone is cut by the box ``|y|_inf <= 1`` and maximised along ``±e_j``
+    (polished vertices, :func:`_polish_vertex`); every maximiser reaching beyond
+    ``sqrt(LP_RTOL)`` is a candidate, and also its projection onto the face of the
+    cone it nearly lies on (a real ray survives the projection), and the null
+    directions of ``[A; E]`` (a line).  Only candidates: the caller proves one
+    (:func:`polycdpr.sets._lp_certificates.recession_ray`) or none.
     """
     n = A.shape[1]
+    out: list[Array] = []
+    S = np.vstack([A, E])
+    _, sv, Vt = np.linalg.svd(S, full_matrices=True)
+    rank = numerical_rank(sv, S.shape)
+    for v in Vt[rank:]:
+        out.extend([v, -v])
     box = np.vstack([np.eye(n), -np.eye(n)])
     rows = np.vstack([A, box])
     rhs = np.concatenate([np.zeros(A.shape[0]), np.ones(2 * n)])
     vals, pts = support_values(box, rows, rhs, E, np.zeros(E.shape[0]))
-    j = int(np.argmax(vals))
-    top = float(vals[j])
-    if top >= np.sqrt(tolerance.LP_RTOL):
-        # a ray only if it is one to rounding (a polished vertex), not an LP point that
-        # leaves the cone by the solver's tolerance
+    floor = np.sqrt(tolerance.LP_RTOL)
+    for j in np.argsort(-vals, kind="stable")[:4]:
+        if not vals[j] >= floor:
+            break
         y = pts[j]
-        # an LP direction that is a ray up to the solver's accuracy: project it onto the
-        # face of the cone it lies on (the rows nearly tight at it); a real ray survives the
-        # projection and then leaves no row, a spurious one collapses
-        near = A @ y >= -np.sqrt(tolerance.LP_RTOL) * float(np.abs(y).max())
+        out.append(y)
+        near = A @ y >= -floor * float(np.abs(y).max())
         F = np.vstack([E, A[near]])
         if F.shape[0]:
-            y = y - np.linalg.pinv(F) @ (F @ y)
-        size = float(np.abs(y).max())
-        leak = float(max((A @ y).max(initial=0.0), np.abs(E @ y).max(initial=0.0)))
-        if size >= 0.5 * top and leak <= 1e3 * tolerance.ROUNDING * size:
-            return True
-        raise NumericalError(
-            f"boundedness undecided: the LP's recession direction leaves the cone by {leak:.3g}"
-        )
-    if top <= 1e3 * tolerance.ROUNDING:
-        return False
-    raise NumericalError(
-        f"boundedness undecided: the recession cone reaches {top:.3g} in the unit box"
-    )
+            out.append(y - np.linalg.pinv(F) @ (F @ y))
+    return out
 
 
 #: rounds of the frame iteration at most (each: 2k support LPs on one factorisation)

@@ -1,0 +1,355 @@
+"""Verification of the certificates behind emptiness and boundedness verdicts (no solver here).
+
+An LP solver's "infeasible" or "unbounded" is an opinion computed to a
+stopping tolerance; on a needle of aspect ratio 1e10 and beyond it can be
+wrong.  Here the certificate the solver returned (a dual vector, a direction)
+is checked on the data as given, so that a verdict is never one of the
+solver's rounding:
+
+``farkas(A, b, E, e, y, z) -> bool``
+    ``{A x <= b, E x = e}`` is empty: an exact Farkas vector is found near
+    ``(y, z)``.
+``stiemke(A, E, l, u) -> bool``
+    ``{r : A r <= 0, E r = 0} = {0}`` (the set is bounded): ``l > 0`` with
+    ``A^T l + E^T u = 0`` and ``[A; E]`` of full column rank, shown by a
+    floating-point error bound or exactly.
+``recession_ray(A, E, r) -> bool``
+    an exact direction ``r' != 0`` near ``r`` with ``A r' <= 0, E r' = 0``.
+``exact_vertex(A, b, E, e, order) -> x | None``
+    a vertex of the set computed and checked in rational arithmetic (a proof
+    of non-emptiness where the LPs' points do not verify), returned rounded.
+
+All three are one-sided: ``True`` is a proof about the floating-point data
+read as exact rationals; ``False`` only means that this certificate did not
+prove it (the caller tries another or raises
+:class:`~polycdpr.errors.NumericalError`).
+
+Algorithm
+---------
+A floating-point certificate never satisfies ``A^T y = 0`` exactly, and a
+residual of 1e-16 says nothing about a set whose points may lie 1e16 away.
+So the certificate is *corrected* exactly, as exact LP codes verify a basis
+found in floating point (Applegate, Cook, Dash and Espinoza, "Exact solutions
+to linear programming problems", Oper. Res. Letters 35, 2007): the columns of
+the homogeneous system ``K w = 0`` that carry the certificate are split into
+a basis ``B`` (chosen by QR with column pivoting on ``K diag|w|``) and the rest
+``N``; ``w_N`` keeps its floating-point values, read as exact rationals, and
+``K_B w_B = -K_N w_N`` is solved in rational arithmetic (:mod:`fractions`), so
+that ``K w = 0`` holds exactly; the signs (``y >= 0``, ``b^T y < 0``, ...) are
+then checked exactly.  Farkas' lemma (Schrijver, "Theory of linear and
+integer programming", 1986, corollary 7.1e) turns the exact vector into
+emptiness, Stiemke's lemma (ibid., section 7.8) into boundedness.
+
+Boundedness is first tried in floating point: with ``l >= l_min > 0`` and
+``rho = A^T l + E^T u`` bounded above componentwise by
+``|fl(rho)| + gamma_k (|A|^T l + |E|^T |u|)`` (Higham, "Accuracy and stability of
+numerical algorithms", 2nd ed., 2002, section 3.1, ``gamma_k = k u / (1 - k u)``),
+every ``r`` of the recession cone has ``l_min ||A r|| <= ||rho|| ||r||``, so
+``sigma_min([A; E]) l_min > ||rho||`` (with the SVD's backward error taken off
+``sigma_min``, Golub and Van Loan, "Matrix computations", 4th ed., 2013,
+section 8.6) proves ``r = 0``: a few mat-vecs on a certificate the LP already
+gave, for every well-conditioned set.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+__all__ = ["exact_vertex", "farkas", "gamma", "recession_ray", "stiemke"]
+
+Array = NDArray[np.float64]
+
+#: unit roundoff of IEEE double precision
+_U = float(np.finfo(float).eps) / 2.0
+#: a basis column or row counts when its QR pivot exceeds this share of the largest; a
+#: choice of basis, not a tolerance: a wrong choice fails the exact check afterwards
+_PIVOT = 1e-13
+
+
+def gamma(k: int) -> float:
+    """Higham's ``gamma_k = k u / (1 - k u)``: the relative error bound of a k-term dot product."""
+    ku = k * _U
+    return ku / (1.0 - ku) if ku < 0.5 else np.inf
+
+
+def _frac(v: Array) -> list[Fraction]:
+    return [Fraction(float(x)) for x in v]
+
+
+def _solve_exact(M: list[list[Fraction]], rhs: list[Fraction]) -> list[Fraction] | None:
+    """Gaussian elimination in rationals; None if ``M`` is singular."""
+    k = len(rhs)
+    R = [row[:] + [r] for row, r in zip(M, rhs, strict=True)]
+    for c in range(k):
+        p = next((i for i in range(c, k) if R[i][c] != 0), None)
+        if p is None:
+            return None
+        R[c], R[p] = R[p], R[c]
+        piv = R[c][c]
+        for i in range(c + 1, k):
+            f = R[i][c]
+            if f != 0:
+                f = f / piv
+                Ri, Rc = R[i], R[c]
+                for j in range(c, k + 1):
+                    Ri[j] -= f * Rc[j]
+    x = [Fraction(0)] * k
+    for i in range(k - 1, -1, -1):
+        s = R[i][k] - sum((R[i][j] * x[j] for j in range(i + 1, k)), Fraction(0))
+        x[i] = s / R[i][i]
+    return x
+
+
+def _rank(M: Array) -> int:
+    """Numerical rank of ``M`` with unit columns (a basis size, not a tolerance decision)."""
+    if M.size == 0:
+        return 0
+    cn = np.linalg.norm(M, axis=0)
+    M = M[:, cn > 0] / cn[cn > 0]
+    if M.size == 0:
+        return 0
+    s = np.linalg.svd(M, compute_uv=False)
+    return int(np.sum(s > _PIVOT * s[0]))
+
+
+def _pivots(M: Array, k: int) -> NDArray[np.intp]:
+    """The first ``k`` columns of ``M`` chosen by QR with column pivoting."""
+    if M.size == 0 or k == 0:
+        return np.zeros(0, dtype=np.intp)
+    _, piv = scipy.linalg.qr(M, mode="r", pivoting=True)
+    return np.asarray(piv[:k], dtype=np.intp)
+
+
+def _exact_null_vector(
+    K: Array, w: Array, weight: Array, k: int | None = None
+) -> tuple[list[Fraction], int] | None:
+    """An exact ``w'`` with ``K_R w' = 0`` on a maximal independent set of rows ``R``.
+
+    ``w'`` equals ``w`` (read exactly) off a basis ``B`` of ``k`` columns (the numerical
+    rank of ``K`` unless given) chosen by QR with
+    column pivoting on ``K diag(weight)``; on ``B`` it solves the rows ``R`` (chosen by
+    pivoting on ``K_B^T``) exactly.  The other rows of ``K`` are *not* guaranteed: the
+    caller checks every row exactly.  Returns ``(w', |B|)``; None when the chosen basis
+    is exactly singular.
+    """
+    n, s = K.shape
+    if k is None:
+        k = _rank(K)  # else forced (a basis of full rank is tried even if it looks singular)
+    # weights floored so that a column the certificate does not use can still be basic
+    weight = np.maximum(weight, 1e-30 * float(weight.max(initial=0.0)))
+    B = _pivots(K * weight[None, :], k)
+    wq = _frac(w)
+    if B.size == 0:
+        return wq, 0
+    R = _pivots(K[:, B].T, B.size)
+    inB = np.zeros(s, dtype=bool)
+    inB[B] = True
+    N = np.flatnonzero(~inB)
+    rows = [_frac(K[i]) for i in R]
+    M = [[row[j] for j in B] for row in rows]
+    rhs = [-sum((row[j] * wq[j] for j in N), Fraction(0)) for row in rows]
+    sol = _solve_exact(M, rhs)
+    if sol is None:
+        return None
+    for j, v in zip(B, sol, strict=True):
+        wq[j] = v
+    return wq, int(B.size)
+
+
+def _exact_dot(row: Array, w: list[Fraction]) -> Fraction:
+    return sum((Fraction(float(a)) * x for a, x in zip(row, w, strict=True) if a != 0.0),
+               Fraction(0))
+
+
+def farkas(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
+    """Whether ``(y, z)`` leads to an exact proof that ``{A x <= b, E x = e}`` is empty.
+
+    The proof is a rational ``(y', z')`` with ``y' >= 0``, ``A^T y' + E^T z' = 0`` and
+    ``b^T y' + e^T z' < 0`` (Farkas' lemma): it is found by the exact correction of
+    the module docstring, with the rows where ``y`` is negligible (below 1e-12 of its
+    largest entry) left out, and checked in rational arithmetic.
+
+    Parameters
+    ----------
+    A, b, E, e : ndarray
+        The data as given (not normalised: normalising rounds).
+    y, z : ndarray
+        The solver's multipliers of the inequalities and the equalities.
+    """
+    y = np.maximum(np.asarray(y, dtype=float), 0.0)
+    z = np.asarray(z, dtype=float)
+    top = max(float(y.max(initial=0.0)), float(np.abs(z).max(initial=0.0)))
+    if not (top > 0.0 and np.isfinite(top)):
+        return False
+    y, z = y / top, z / top
+    S = np.flatnonzero(y > 1e-12)
+    K = np.hstack([A[S].T, E.T])
+    w = np.concatenate([y[S], z])
+    c = np.concatenate([b[S], e])
+    # a cheap refusal first: no exact correction turns a certificate that points the
+    # wrong way in floating point into a proof
+    if not float(c @ w) < 0.0:
+        return False
+    found = _exact_null_vector(K, w, np.abs(w) * np.linalg.norm(K, axis=0))
+    if found is None:
+        return False
+    wq = found[0]
+    if any(v < 0 for v in wq[: S.size]):
+        return False
+    if any(_exact_dot(K[i], wq) != 0 for i in range(K.shape[0])):
+        return False
+    return _exact_dot(c, wq) < 0
+
+
+def stiemke(A: Array, E: Array, l: Array | None = None, u: Array | None = None) -> bool:
+    """Whether ``{r : A r <= 0, E r = 0} = {0}`` is proved by ``(l, u)`` (or by ``l = 1``).
+
+    ``A`` must have no zero rows (they do not restrict the cone).  First the
+    floating-point bound of the module docstring on ``(l, u)``; then the exact
+    correction, once from ``(l, u)`` and once from ``l = 1, u = 0`` (for ``d + 1``
+    rows in R^d this is the exact test itself): the basis is ``n`` columns, so a
+    non-singular exact solve also proves the full column rank.
+    """
+    m, n = A.shape
+    p = E.shape[0]
+    if m + p < n:
+        return False
+    tries: list[tuple[Array, Array]] = []
+    if l is not None:
+        ll = np.asarray(l, dtype=float)
+        uu = np.zeros(p) if u is None else np.asarray(u, dtype=float)
+        if ll.size == m and np.all(ll > 0) and np.all(np.isfinite(ll)):
+            if _stiemke_float(A, E, ll, uu):
+                return True
+            tries.append((ll, uu))
+    tries.append((np.ones(m), np.zeros(p)))
+    K = np.hstack([A.T, E.T])
+    for ll, uu in tries:
+        w = np.concatenate([ll, uu])
+        weight = np.abs(w) * np.linalg.norm(K, axis=0)
+        found = _exact_null_vector(K, w, weight, n)
+        # the basis must be n columns: then the exact solve proves rank n
+        if found is None or found[1] < n:
+            continue
+        wq = found[0]
+        if any(v <= 0 for v in wq[:m]):
+            continue
+        if all(_exact_dot(K[i], wq) == 0 for i in range(n)):
+            return True
+    return False
+
+
+def _stiemke_float(A: Array, E: Array, l: Array, u: Array) -> bool:
+    """The floating-point proof of ``{A r <= 0, E r = 0} = {0}`` (module docstring)."""
+    m, n = A.shape
+    k = m + E.shape[0]
+    rho = A.T @ l + E.T @ u
+    rho_hi = np.abs(rho) + gamma(k + 1) * (np.abs(A).T @ l + np.abs(E).T @ np.abs(u))
+    # the norm of the bound, itself rounded up
+    rho_norm = float(np.linalg.norm(rho_hi)) * (1.0 + gamma(k + 1))
+    S = np.vstack([A, E])
+    s = np.linalg.svd(S, compute_uv=False)
+    if s.size < n:
+        return False
+    # the computed singular values are exact for S + dS with ||dS|| <= c u ||S||
+    # (backward stability of the SVD); c taken generously
+    s_min = float(s[-1]) - 10.0 * max(k, n) * _U * float(s[0])
+    return s_min * float(l.min()) * (1.0 - gamma(2)) > rho_norm
+
+
+def recession_ray(A: Array, E: Array, r: Array) -> bool:
+    """Whether an exact ``r' != 0`` with ``A r' <= 0, E r' = 0`` is found near ``r``.
+
+    ``r'`` keeps the components of ``r`` off a basis and solves exactly, on the
+    basis, the equalities and the inequality rows tight at ``r`` (those with
+    ``a_i·r`` above ``-1e-6 ||a_i|| ||r||``, added from the tightest while they are
+    independent and leave a direction free); every row is then checked in
+    rational arithmetic.  A row with ``a_i·r > 1e-6 ||a_i|| ||r||`` (left beyond
+    any LP's accuracy) refutes ``r`` at once.
+    """
+    r = np.asarray(r, dtype=float)
+    n = r.size
+    top = float(np.abs(r).max(initial=0.0))
+    if not (top > 0.0 and np.isfinite(top)):
+        return False
+    r = r / top
+    v = A @ r
+    # normwise: a component of r at the rounding level makes no row tight or violated
+    mag = np.linalg.norm(A, axis=1) * float(np.linalg.norm(r))
+    if np.any(v > 1e-6 * mag):
+        return False  # a row the direction clearly leaves (beyond any LP's accuracy)
+    tight = np.flatnonzero(v > -1e-6 * mag)
+    order = tight[np.argsort(-v[tight] / np.where(mag[tight] > 0, mag[tight], 1.0),
+                             kind="stable")]
+    F = E.copy()
+    rank = int(np.linalg.matrix_rank(F)) if F.shape[0] else 0
+    if rank >= n:
+        return False
+    for i in order:
+        if rank >= n - 1:
+            break
+        G = np.vstack([F, A[i : i + 1]])
+        g = int(np.linalg.matrix_rank(G))
+        if g > rank:
+            F, rank = G, g
+    found = _exact_null_vector(F, r, np.abs(r) + 1e-30) if F.shape[0] else (_frac(r), 0)
+    if found is None:
+        return False
+    rq = found[0]
+    if all(x == 0 for x in rq):
+        return False
+    if any(_exact_dot(E[i], rq) != 0 for i in range(E.shape[0])):
+        return False
+    return all(_exact_dot(A[i], rq) <= 0 for i in range(A.shape[0]))
+
+
+def exact_vertex(
+    A: Array, b: Array, E: Array, e: Array, order: Array, tries: int | None = None
+) -> Array | None:
+    """A point of ``{A x <= b, E x = e}`` proved in rational arithmetic, rounded; or None.
+
+    The candidate vertices solve the equalities and ``n - rank E`` inequality
+    rows taken in ``order`` (e.g. the rows an infeasibility certificate leans on,
+    largest multiplier first), leaving out one of the first ``n + 1`` rows in turn
+    (for a simplex: each of its vertices).  A candidate counts only if it satisfies
+    every row exactly; the rounded point then satisfies every row to the
+    rounding of evaluating it.
+    """
+    m, n = A.shape
+    order = np.asarray(order, dtype=np.intp)
+    kE = _rank(E.T) if E.shape[0] else 0
+    RE = _pivots(E.T, kE) if kE else np.zeros(0, dtype=np.intp)
+    n_out = min(order.size, n + 1) if tries is None else min(order.size, tries)
+    for skip in range(n_out):
+        rest = np.delete(order, skip)
+        F = E[RE]
+        chosen: list[int] = []
+        rank = kE
+        for i in rest:
+            if rank >= n:
+                break
+            G = np.vstack([F, A[i : i + 1]])
+            if _rank(G.T) > rank:
+                F, rank = G, rank + 1
+                chosen.append(int(i))
+        # numerically dependent rows may still be independent exactly: fill up in order
+        # and let the exact solve decide
+        extra = [int(i) for i in rest if int(i) not in chosen][: n - rank]
+        if rank + len(extra) < n:
+            continue
+        if extra:
+            F = np.vstack([F, A[extra]])
+            chosen += extra
+        M = [_frac(row) for row in F]
+        rhs = _frac(np.concatenate([e[RE], b[chosen]]))
+        x = _solve_exact(M, rhs)
+        if x is None:
+            continue
+        if any(_exact_dot(E[i], x) != Fraction(float(e[i])) for i in range(E.shape[0])):
+            continue
+        if all(_exact_dot(A[i], x) <= Fraction(float(b[i])) for i in range(m)):
+            return np.array([float(v) for v in x])
+    return None
