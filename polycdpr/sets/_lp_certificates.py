@@ -14,13 +14,15 @@ solver's rounding:
     ``A^T l + E^T u = 0`` and ``[A; E]`` of full column rank, shown by a
     floating-point error bound or exactly.
 ``recession_ray(A, E, r) -> bool``
-    an exact direction ``r' != 0`` near ``r`` with ``A r' <= 0, E r' = 0``.
+    a direction ``r' != 0`` near ``r`` with ``A r' <= 0, E r' = 0`` exactly, or
+    within the rounding of the data (Higham's ``gamma``).
 ``exact_vertex(A, b, E, e, order) -> x | None``
     a vertex of the set computed and checked in rational arithmetic (a proof
     of non-emptiness where the LPs' points do not verify), returned rounded.
 
-All three are one-sided: ``True`` is a proof about the floating-point data
-read as exact rationals; ``False`` only means that this certificate did not
+All are one-sided: ``True`` is a proof about the floating-point data read as
+exact rationals (for a ray: or about data within their own rounding);
+``False`` only means that this certificate did not
 prove it (the caller tries another or raises
 :class:`~polycdpr.errors.NumericalError`).
 
@@ -57,6 +59,8 @@ from fractions import Fraction
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
+
+from polycdpr import tolerance
 
 __all__ = ["exact_vertex", "farkas", "gamma", "recession_ray", "stiemke"]
 
@@ -261,14 +265,21 @@ def _stiemke_float(A: Array, E: Array, l: Array, u: Array) -> bool:
 
 
 def recession_ray(A: Array, E: Array, r: Array) -> bool:
-    """Whether an exact ``r' != 0`` with ``A r' <= 0, E r' = 0`` is found near ``r``.
+    """Whether a direction ``r' != 0`` near ``r`` is a ray of ``{A r' <= 0, E r' = 0}``.
 
     ``r'`` keeps the components of ``r`` off a basis and solves exactly, on the
     basis, the equalities and the inequality rows tight at ``r`` (those with
     ``a_i·r`` above ``-1e-6 ||a_i|| ||r||``, added from the tightest while they are
-    independent and leave a direction free); every row is then checked in
-    rational arithmetic.  A row with ``a_i·r > 1e-6 ||a_i|| ||r||`` (left beyond
-    any LP's accuracy) refutes ``r`` at once.
+    independent and leave a direction free).  It is a ray if every row holds in
+    rational arithmetic, or, rounded to floating point (``|r'|`` of unit size),
+    within the rounding of the data: ``a_i·r' <= g |a_i|·|r'|`` and
+    ``|e_j·r'| <= g |e_j|·|r'|`` with ``g = max(gamma_(n+1), ROUNDING)`` (a row
+    ``a_i·r'`` certainly above that refutes it).  The second kind is the
+    direction along which a numerically rank-deficient set (the preimage under
+    a rank-deficient map, e.g.) extends: its data, exactly, may close it 1e16
+    times its size away; within their rounding they do not.  A row with
+    ``a_i·r > 1e-6 ||a_i|| ||r||`` (left beyond any LP's accuracy) refutes ``r``
+    at once.
     """
     r = np.asarray(r, dtype=float)
     n = r.size
@@ -301,9 +312,17 @@ def recession_ray(A: Array, E: Array, r: Array) -> bool:
     rq = found[0]
     if all(x == 0 for x in rq):
         return False
-    if any(_exact_dot(E[i], rq) != 0 for i in range(E.shape[0])):
-        return False
-    return all(_exact_dot(A[i], rq) <= 0 for i in range(A.shape[0]))
+    if all(_exact_dot(E[i], rq) == 0 for i in range(E.shape[0])) and all(
+        _exact_dot(A[i], rq) <= 0 for i in range(A.shape[0])
+    ):
+        return True
+    # within the rounding of the data
+    rf = np.array([float(x) for x in rq])
+    rf /= float(np.abs(rf).max())
+    g = max(gamma(n + 1), tolerance.ROUNDING)
+    ok_a = A @ rf <= g * (np.abs(A) @ np.abs(rf))
+    ok_e = np.abs(E @ rf) <= g * (np.abs(E) @ np.abs(rf))
+    return bool(ok_a.all() and ok_e.all())
 
 
 def exact_vertex(

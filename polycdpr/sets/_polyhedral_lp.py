@@ -517,19 +517,26 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
 
     ``True`` only with a Stiemke certificate that is proved for the data as given
     (:func:`polycdpr.sets._lp_certificates.stiemke`: a floating-point error bound,
-    or an exact correction), ``False`` only with a recession direction proved
-    exactly (:func:`polycdpr.sets._lp_certificates.recession_ray`), or when there
-    are fewer rows than columns (a null space exists).
+    or an exact correction), ``False`` only with a recession direction verified
+    exactly or within the rounding of the data
+    (:func:`polycdpr.sets._lp_certificates.recession_ray`), or when there are
+    fewer rows than columns (a null space exists).  Where the rows span only
+    within the rank tolerance of :func:`polycdpr._linalg.numerical_rank` (a line,
+    or a needle of aspect ratio beyond about 1e9), a ray is looked for first, so
+    that the preimage under a numerically rank-deficient map is unbounded along
+    its kernel even where the data, read exactly, close it 1e16 times its size
+    away.
 
     Algorithm
     ---------
     Stiemke's lemma (Schrijver, "Theory of linear and integer programming",
     1986, section 7.8): the cone is ``{0}`` iff ``[A; Aeq]`` has full column rank
     and some ``l > 0`` gives ``A^T l + Aeq^T u = 0``.  The LP ``l >= 1`` by
-    Clarabel gives the certificate, verified; failing that, directions of the
-    cone cut by a box (:func:`_ray_candidates`) are verified as rays; then
-    the certificate with ``l = 1`` off a basis (exact for ``d + 1`` rows in R^d)
-    and HiGHS's vertex of the same LP are tried.
+    Clarabel gives the certificate, verified; failing that (or first, for
+    numerically rank-deficient rows), directions of the cone cut by a box
+    (:func:`_ray_candidates`) are verified as rays; then the certificate with
+    ``l = 1`` off a basis (exact for ``d + 1`` rows in R^d) and HiGHS's vertex
+    of the same LP are tried.
 
     Raises
     ------
@@ -550,26 +557,30 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
         return False  # fewer rows than columns: a null space, exactly
     k, p = An.shape[0], Ae.shape[0]
     s = np.linalg.svd(stacked, compute_uv=False)
-    if numerical_rank(s, stacked.shape) == n:
-        if k == 0:
-            if cert.stiemke(Ao, Ae):
-                return True  # full-rank equalities: a point
-        else:
-            # variables (l (k), u (p)); A^T l + Aeq^T u = 0 ; l >= 1
-            res = linprog(
-                np.zeros(k + p),
-                np.hstack([-np.eye(k), np.zeros((k, p))]),
-                -np.ones(k),
-                np.hstack([An.T, Ae.T]),
-                np.zeros(n),
-            )
-            if res.status == "optimal" and cert.stiemke(
-                Ao, Ae, res.x[:k] / nrm[nz], res.x[k:]
-            ):
-                return True
-    for r in _ray_candidates(An, Ae):
-        if cert.recession_ray(Ao, Ae, r):
-            return False
+    full = numerical_rank(s, stacked.shape) == n
+    if not full:
+        # rows that span only within the rank tolerance: a line or a needle beyond what
+        # the data resolve; a ray (exact or within rounding) is looked for first
+        for r in _ray_candidates(An, Ae):
+            if cert.recession_ray(Ao, Ae, r):
+                return False
+    elif k == 0:
+        if cert.stiemke(Ao, Ae):
+            return True  # full-rank equalities: a point
+    else:
+        # variables (l (k), u (p)); A^T l + Aeq^T u = 0 ; l >= 1
+        res = linprog(
+            np.zeros(k + p),
+            np.hstack([-np.eye(k), np.zeros((k, p))]),
+            -np.ones(k),
+            np.hstack([An.T, Ae.T]),
+            np.zeros(n),
+        )
+        if res.status == "optimal" and cert.stiemke(Ao, Ae, res.x[:k] / nrm[nz], res.x[k:]):
+            return True
+        for r in _ray_candidates(An, Ae):
+            if cert.recession_ray(Ao, Ae, r):
+                return False
     if cert.stiemke(Ao, Ae):
         return True
     if k:

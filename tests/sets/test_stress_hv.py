@@ -20,6 +20,7 @@ the oracle, and invariance when the same problem is expressed in other units.
 from __future__ import annotations
 
 from collections import Counter
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -122,11 +123,9 @@ def _check_flat(V: np.ndarray, X: np.ndarray, c: np.ndarray, M: np.ndarray) -> s
     np.testing.assert_array_equal(H.contains_points(X), H.to_v().to_h().contains_points(X))
     E = _exact_h(c, M)
     try:
-        if E.is_empty() or not E.is_bounded():
-            # known: beyond aspect ratio ~1e10 the LPs on the exact facets can miss the
-            # set's points or find a numerical ray (see
-            # test_stress_flat_exact_h_is_never_wrong); counted, not hidden
-            return " (flat by policy; H route wrong: known)"
+        # emptiness and boundedness are certified (test_stress_flat_exact_h_is_never_wrong
+        # checks them against exact arithmetic); a withheld answer raises
+        assert not E.is_empty() and E.is_bounded()
         EV = E.to_v()
         dims |= {E.dim(), EV.dim()}
         assert EV.is_bounded() and E.is_bounded()
@@ -218,22 +217,87 @@ def test_stress_hv_corpus(capsys: pytest.CaptureFixture[str]) -> None:
     )
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="beyond aspect ratio ~1e10 the LPs on a needle's exact "
-                   "facets can miss its points (empty) or find a numerical ray (unbounded); "
-                   "needs Farkas / exact certificates")
+def _exact_bounded_empty(A: np.ndarray, b: np.ndarray) -> tuple[bool, bool]:
+    """(bounded, empty) of {A x <= b}, d + 1 rows of rank d, in rational arithmetic.
+
+    The left null vector l of A (unique up to scale) decides: bounded iff l has
+    one strict sign (Stiemke), then empty iff l^T b < 0 (Farkas).
+    """
+    m, d = A.shape
+    M = [[Fraction(float(A[i, j])) for i in range(m)] for j in range(d)]
+    piv: list[int] = []
+    for c in range(m):
+        r = len(piv)
+        p = next((i for i in range(r, d) if M[i][c] != 0), None)
+        if p is None:
+            continue
+        M[r], M[p] = M[p], M[r]
+        M[r] = [v / M[r][c] for v in M[r]]
+        for i in range(d):
+            if i != r and M[i][c] != 0:
+                f = M[i][c]
+                M[i] = [x - f * y for x, y in zip(M[i], M[r], strict=True)]
+        piv.append(c)
+        if len(piv) == d:
+            break
+    assert len(piv) == d, "oracle needs rank d"
+    (free,) = [c for c in range(m) if c not in piv]
+    lv = [Fraction(0)] * m
+    lv[free] = Fraction(1)
+    for i, c in enumerate(piv):
+        lv[c] = -M[i][free]
+    if all(v > 0 for v in lv):
+        return True, sum((v * Fraction(float(x)) for v, x in zip(lv, b, strict=True)),
+                         Fraction(0)) < 0
+    return False, False
+
+
+def _within_rounding_of_a_line(A: np.ndarray) -> bool:
+    """Whether the unit normals are within rounding of rank-deficient (sigma_min <= 1e-13):
+    such data are also within their rounding of an unbounded set, so an "unbounded"
+    verdict (a ray within rounding) is as defensible as the exact "bounded"."""
+    s = np.linalg.svd(A / np.linalg.norm(A, axis=1)[:, None], compute_uv=False)
+    return bool(s[-1] <= 1e-13 * s[0])
+
+
 def test_stress_flat_exact_h_is_never_wrong() -> None:
+    """Simplices of aspect ratio beyond 1e10 given by their exact facets (as rounded to
+    floating point): every emptiness and boundedness verdict agrees with exact rational
+    arithmetic on those very data, or is withheld (NumericalError), counted.  Data
+    within rounding of a line may be called unbounded (counted apart)."""
     rng = np.random.default_rng(20261216)
-    wrong = 0
+    counts: Counter[str] = Counter()
     for category in CATEGORIES:
         for d in (2, 3, 4):
             for _ in range(6):
                 c, M = _case(rng, d, category)
                 _points(rng, d, 40)
-                if _aspect(_vertices(c, M)) > _FLAT:
-                    E = _exact_h(c, M)
-                    try:
-                        wrong += int(E.is_empty() or not E.is_bounded())
-                    except NumericalError:
-                        pass
-    assert wrong == 0, f"{wrong} flat simplices reported empty or unbounded"
+                if not _aspect(_vertices(c, M)) > _FLAT:
+                    continue
+                counts["flat"] += 1
+                counts["cond > 1e10"] += int(np.linalg.cond(M) > 1e10)
+                E = _exact_h(c, M)
+                bounded, empty = _exact_bounded_empty(E.A, E.b)
+                try:
+                    got_empty = E.is_empty()
+                except NumericalError:
+                    counts["empty: NumericalError"] += 1
+                    continue
+                assert got_empty == empty, f"{category} d={d}: empty {got_empty}, exactly {empty}"
+                counts["empty: right"] += 1
+                try:
+                    got_bounded = E.is_bounded()
+                except NumericalError:
+                    counts["bounded: NumericalError"] += 1
+                    continue
+                if got_bounded != bounded:
+                    assert not got_bounded and _within_rounding_of_a_line(E.A), (
+                        f"{category} d={d}: bounded {got_bounded}, exactly {bounded}")
+                    counts["bounded: unbounded within rounding"] += 1
+                else:
+                    counts["bounded: right"] += 1
+    print("\nflat needles from exact facets:", dict(sorted(counts.items())))
+    # the corpus can fail: it has needles of condition beyond 1e10, and most get answers
+    assert counts["flat"] >= 15 and counts["cond > 1e10"] >= 12, counts
+    assert counts["empty: right"] >= counts["flat"] - 3, counts
+    assert counts["bounded: right"] >= counts["flat"] - 5, counts
