@@ -56,6 +56,7 @@ gave, for every well-conditioned set.
 from __future__ import annotations
 
 from fractions import Fraction
+
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
@@ -86,7 +87,7 @@ def _frac(v: Array) -> list[Fraction]:
 def _solve_exact(M: list[list[Fraction]], rhs: list[Fraction]) -> list[Fraction] | None:
     """Gaussian elimination in rationals; None if ``M`` is singular."""
     k = len(rhs)
-    R = [row[:] + [r] for row, r in zip(M, rhs, strict=True)]
+    R = [[*row, r] for row, r in zip(M, rhs, strict=True)]
     for c in range(k):
         p = next((i for i in range(c, k) if R[i][c] != 0), None)
         if p is None:
@@ -139,7 +140,7 @@ def _exact_null_vector(
     caller checks every row exactly.  Returns ``(w', |B|)``; None when the chosen basis
     is exactly singular.
     """
-    n, s = K.shape
+    s = K.shape[1]
     if k is None:
         k = _rank(K)  # else forced (a basis of full rank is tried even if it looks singular)
     # weights floored so that a column the certificate does not use can still be basic
@@ -208,8 +209,8 @@ def farkas(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
     return _exact_dot(c, wq) < 0
 
 
-def stiemke(A: Array, E: Array, l: Array | None = None, u: Array | None = None) -> bool:
-    """Whether ``{r : A r <= 0, E r = 0} = {0}`` is proved by ``(l, u)`` (or by ``l = 1``).
+def stiemke(A: Array, E: Array, lam: Array | None = None, u: Array | None = None) -> bool:
+    """Whether ``{r : A r <= 0, E r = 0} = {0}`` is proved by ``(lam, u)`` (or by ``lam = 1``).
 
     ``A`` must have no zero rows (they do not restrict the cone).  First the
     floating-point bound of the module docstring on ``(l, u)``; then the exact
@@ -222,8 +223,8 @@ def stiemke(A: Array, E: Array, l: Array | None = None, u: Array | None = None) 
     if m + p < n:
         return False
     tries: list[tuple[Array, Array]] = []
-    if l is not None:
-        ll = np.asarray(l, dtype=float)
+    if lam is not None:
+        ll = np.asarray(lam, dtype=float)
         uu = np.zeros(p) if u is None else np.asarray(u, dtype=float)
         if ll.size == m and np.all(ll > 0) and np.all(np.isfinite(ll)):
             if _stiemke_float(A, E, ll, uu):
@@ -246,12 +247,12 @@ def stiemke(A: Array, E: Array, l: Array | None = None, u: Array | None = None) 
     return False
 
 
-def _stiemke_float(A: Array, E: Array, l: Array, u: Array) -> bool:
+def _stiemke_float(A: Array, E: Array, lam: Array, u: Array) -> bool:
     """The floating-point proof of ``{A r <= 0, E r = 0} = {0}`` (module docstring)."""
     m, n = A.shape
     k = m + E.shape[0]
-    rho = A.T @ l + E.T @ u
-    rho_hi = np.abs(rho) + gamma(k + 1) * (np.abs(A).T @ l + np.abs(E).T @ np.abs(u))
+    rho = A.T @ lam + E.T @ u
+    rho_hi = np.abs(rho) + gamma(k + 1) * (np.abs(A).T @ lam + np.abs(E).T @ np.abs(u))
     # the norm of the bound, itself rounded up
     rho_norm = float(np.linalg.norm(rho_hi)) * (1.0 + gamma(k + 1))
     S = np.vstack([A, E])
@@ -261,7 +262,7 @@ def _stiemke_float(A: Array, E: Array, l: Array, u: Array) -> bool:
     # the computed singular values are exact for S + dS with ||dS|| <= c u ||S||
     # (backward stability of the SVD); c taken generously
     s_min = float(s[-1]) - 10.0 * max(k, n) * _U * float(s[0])
-    return s_min * float(l.min()) * (1.0 - gamma(2)) > rho_norm
+    return s_min * float(lam.min()) * (1.0 - gamma(2)) > rho_norm
 
 
 def recession_ray(A: Array, E: Array, r: Array) -> bool:
@@ -318,15 +319,15 @@ def recession_ray(A: Array, E: Array, r: Array) -> bool:
         return True
     # within the rounding of the data
     rf = np.array([float(x) for x in rq])
-    rf /= float(np.abs(rf).max())
-    g = max(gamma(n + 1), tolerance.ROUNDING)
-    ok_a = A @ rf <= g * (np.abs(A) @ np.abs(rf))
-    ok_e = np.abs(E @ rf) <= g * (np.abs(E) @ np.abs(rf))
+    rf = rf / float(np.abs(rf).max())
+    rel = max(gamma(n + 1), tolerance.ROUNDING)
+    ok_a = A @ rf <= rel * (np.abs(A) @ np.abs(rf))
+    ok_e = np.abs(E @ rf) <= rel * (np.abs(E) @ np.abs(rf))
     return bool(ok_a.all() and ok_e.all())
 
 
 def exact_vertex(
-    A: Array, b: Array, E: Array, e: Array, order: Array, tries: int | None = None
+    A: Array, b: Array, E: Array, e: Array, order: NDArray[np.intp], tries: int | None = None
 ) -> Array | None:
     """A point of ``{A x <= b, E x = e}`` proved in rational arithmetic, rounded; or None.
 

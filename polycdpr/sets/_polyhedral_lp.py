@@ -1,5 +1,10 @@
 """Polyhedral LPs of :mod:`polycdpr.sets` on top of the solver wrapper :mod:`._lp`.
 
+About 720 lines: the LPs of one H-polytope share the normalisation, the
+unit-size scaling and the verification of their answers (the certificates
+themselves are checked in :mod:`._lp_certificates`, solver-free); split by
+purpose they would import each other.
+
 Functions (all take plain numpy arrays; rows of ``A`` need not be normalised):
 
 ``support_values(D, A, b, Aeq=None, beq=None, *, origin=None) -> (values, points)``
@@ -226,9 +231,10 @@ def interior_point(
     Both answers are verified.  A point is returned only if it satisfies every
     (unit) row within ``lp_rtol()`` times the set's size seen from it
     (``max |b - A x|``, at least the offsets its LP was solved at) plus the
-    rounding of evaluating the row (:func:`_is_point`).  ``None`` is returned only with an exact Farkas
-    certificate (:func:`polycdpr.sets._lp_certificates.farkas`): the data,
-    read as exact rationals, describe an empty set.
+    rounding of evaluating the row (:func:`_is_point`).  ``None`` is returned
+    only with an exact Farkas certificate
+    (:func:`polycdpr.sets._lp_certificates.farkas`): the data, read as exact
+    rationals, describe an empty set.
 
     Algorithm
     ---------
@@ -545,7 +551,7 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
         that cannot decide, e.g. beyond aspect ratios the data resolve).
     """
     A = np.asarray(A, dtype=float)
-    m, n = A.shape
+    n = A.shape[1]
     Ae = _as2d(Aeq, n)
     nrm = np.linalg.norm(A, axis=1)
     nz = nrm > 0

@@ -158,12 +158,29 @@ class HPolytope(ConvexSet):
     def is_empty(self) -> bool:
         """Whether no point satisfies the constraints.
 
+        Each answer is verified: ``False`` comes with a point that satisfies
+        every row within ``lp_rtol()`` of the set's size (kept as the set's
+        reference point), ``True`` with a Farkas certificate proved in exact
+        arithmetic on the data as given; when neither verifies the answer is
+        withheld (:class:`~polycdpr.errors.NumericalError`).
+
         Algorithm
         ---------
         Feasibility of the Chebyshev-centre LP (capped radius), by Clarabel,
         refined around its own answer (:func:`polycdpr.sets.plp.interior_point`),
         so that a set far from the origin is judged at its own size: a gap of
-        1e-3 between two half-spaces at x = 1e6 is an empty set.
+        1e-3 between two half-spaces at x = 1e6 is an empty set.  An
+        infeasibility verdict is accepted only through Farkas' lemma: ``y >= 0``,
+        ``z`` with ``A^T y + Aeq^T z = 0`` and ``b^T y + beq^T z < 0``, taken from
+        the LP's dual ray and corrected to an exact rational vector on a basis
+        (Applegate et al., Oper. Res. Letters 35, 2007;
+        :mod:`polycdpr.sets._lp_certificates`); otherwise HiGHS is asked for a
+        point and a Farkas vector, and a vertex is tried in exact arithmetic.
+
+        Raises
+        ------
+        NumericalError
+            If neither a point nor an emptiness certificate verifies.
         """
         if self._empty is None:
             self._x0 = plp.interior_point(self._A, self._b, self._Aeq, self._beq)
@@ -185,11 +202,26 @@ class HPolytope(ConvexSet):
     def is_bounded(self) -> bool:
         """Whether the set is bounded (the empty set is).
 
+        ``True`` comes with a verified Stiemke certificate, ``False`` with a
+        recession direction verified exactly or within the rounding of the
+        data (``a_i·r <= gamma_n |a_i|·|r|``, Higham, "Accuracy and stability
+        of numerical algorithms", 2002, section 3.1); when neither verifies,
+        :class:`~polycdpr.errors.NumericalError`.
+
         Algorithm
         ---------
         The recession cone ``{y : A y <= 0, Aeq y = 0}`` is ``{0}`` iff, by
         Stiemke's lemma, ``[A; Aeq]`` has full column rank and ``A^T l`` lies in
-        the row space of ``Aeq`` for some ``l >= 1`` (one LP).
+        the row space of ``Aeq`` for some ``l >= 1`` (one LP).  The LP's ``l`` is
+        verified by a floating-point error bound (``sigma_min([A; Aeq]) min l``
+        above the rounding bound of ``||A^T l + Aeq^T u||``), else corrected and
+        checked in exact arithmetic; rays come from support LPs over the cone
+        cut by a box (:func:`polycdpr.sets.plp.is_positively_spanning`).
+
+        Raises
+        ------
+        NumericalError
+            If neither a certificate of boundedness nor a ray verifies.
         """
         if self._bounded is None:
             self._bounded = self.is_empty() or plp.is_positively_spanning(self._A, self._Aeq)

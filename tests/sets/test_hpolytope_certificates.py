@@ -276,8 +276,8 @@ def test_bogus_boundedness_certificates_raise(monkeypatch: pytest.MonkeyPatch) -
     monkeypatch.setattr(plp, "_ray_candidates", lambda *a: [np.array([1.0, 1e-9])])
     monkeypatch.setattr(plp, "simplex_solve", lambda *a, **k: None)
     real = cert.stiemke
-    monkeypatch.setattr(cert, "stiemke", lambda A_, E_, l=None, u=None: (
-        False if l is None else real(A_, E_, l, u)))
+    monkeypatch.setattr(cert, "stiemke", lambda A_, E_, lam=None, u=None: (
+        False if lam is None else real(A_, E_, lam, u)))
     with pytest.raises(NumericalError, match="boundedness undecided"):
         box.is_bounded()
 
