@@ -55,6 +55,7 @@ gave, for every well-conditioned set.
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -63,12 +64,21 @@ from numpy.typing import NDArray
 
 from polycdpr import tolerance
 
-__all__ = ["exact_vertex", "farkas", "gamma", "recession_ray", "stiemke"]
+__all__ = [
+    "UNIT_ROUNDOFF",
+    "exact_vertex",
+    "farkas",
+    "gamma",
+    "recession_ray",
+    "stiemke",
+    "stiemke_float",
+]
 
 Array = NDArray[np.float64]
 
 #: unit roundoff of IEEE double precision
-_U = float(np.finfo(float).eps) / 2.0
+UNIT_ROUNDOFF = float(np.finfo(float).eps) / 2.0
+_U = UNIT_ROUNDOFF
 #: a basis column or row counts when its QR pivot exceeds this share of the largest; a
 #: choice of basis, not a tolerance: a wrong choice fails the exact check afterwards
 _PIVOT = 1e-13
@@ -153,9 +163,9 @@ def _exact_null_vector(
     inB = np.zeros(s, dtype=bool)
     inB[B] = True
     N = np.flatnonzero(~inB)
-    rows = [_frac(K[i]) for i in R]
-    M = [[row[j] for j in B] for row in rows]
-    rhs = [-sum((row[j] * wq[j] for j in N), Fraction(0)) for row in rows]
+    M = [_frac(K[i, B]) for i in R]
+    rhs = [-v for v in _exact_dots(K[np.ix_(R, N)], [wq[j] for j in N])] if N.size else (
+        [Fraction(0)] * R.size)
     sol = _solve_exact(M, rhs)
     if sol is None:
         return None
@@ -164,9 +174,33 @@ def _exact_null_vector(
     return wq, int(B.size)
 
 
-def _exact_dot(row: Array, w: list[Fraction]) -> Fraction:
-    return sum((Fraction(float(a)) * x for a, x in zip(row, w, strict=True) if a != 0.0),
-               Fraction(0))
+def _exact_dots(M: Array, w: list[Fraction]) -> list[Fraction]:
+    """``M @ w`` exactly, ``M`` read as the rationals its floats are.
+
+    In integers: each float of ``M`` is an integer times a power of two (one common
+    power per matrix) and ``w`` is put over one denominator, so each row costs one
+    integer dot product and one Fraction (the hot part of every exact check).
+    """
+    M = np.asarray(M, dtype=float).reshape(-1, len(w))
+    if M.size == 0:
+        return [Fraction(0)] * M.shape[0]
+    den = math.lcm(*(x.denominator for x in w))
+    W = [x.numerator * (den // x.denominator) for x in w]
+    mant, ex = np.frexp(M)
+    ints = (mant * 2.0**53).astype(np.int64)
+    nz = ints != 0
+    if not nz.any():
+        return [Fraction(0)] * M.shape[0]
+    e0 = int((ex[nz] - 53).min())
+    shift = np.where(nz, ex - 53 - e0, 0)
+    scale = Fraction(2) ** e0 / den
+    out = []
+    for i in range(M.shape[0]):
+        acc = 0
+        for j in np.flatnonzero(nz[i]):
+            acc += (int(ints[i, j]) << int(shift[i, j])) * W[j]
+        out.append(acc * scale)
+    return out
 
 
 def farkas(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
@@ -204,9 +238,9 @@ def farkas(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
     wq = found[0]
     if any(v < 0 for v in wq[: S.size]):
         return False
-    if any(_exact_dot(K[i], wq) != 0 for i in range(K.shape[0])):
+    if any(v != 0 for v in _exact_dots(K, wq)):
         return False
-    return _exact_dot(c, wq) < 0
+    return _exact_dots(c, wq)[0] < 0
 
 
 def stiemke(A: Array, E: Array, lam: Array | None = None, u: Array | None = None) -> bool:
@@ -227,7 +261,7 @@ def stiemke(A: Array, E: Array, lam: Array | None = None, u: Array | None = None
         ll = np.asarray(lam, dtype=float)
         uu = np.zeros(p) if u is None else np.asarray(u, dtype=float)
         if ll.size == m and np.all(ll > 0) and np.all(np.isfinite(ll)):
-            if _stiemke_float(A, E, ll, uu):
+            if stiemke_float(A, E, ll, uu):
                 return True
             tries.append((ll, uu))
     tries.append((np.ones(m), np.zeros(p)))
@@ -242,26 +276,44 @@ def stiemke(A: Array, E: Array, lam: Array | None = None, u: Array | None = None
         wq = found[0]
         if any(v <= 0 for v in wq[:m]):
             continue
-        if all(_exact_dot(K[i], wq) == 0 for i in range(n)):
+        if all(v == 0 for v in _exact_dots(K, wq)):
             return True
     return False
 
 
-def _stiemke_float(A: Array, E: Array, lam: Array, u: Array) -> bool:
-    """The floating-point proof of ``{A r <= 0, E r = 0} = {0}`` (module docstring)."""
-    m, n = A.shape
-    k = m + E.shape[0]
+def stiemke_float(
+    A: Array,
+    E: Array,
+    lam: Array,
+    u: Array,
+    *,
+    sv: Array | None = None,
+    row_err: float = 0.0,
+) -> bool:
+    """The floating-point proof of ``{A r <= 0, E r = 0} = {0}`` (module docstring).
+
+    ``sv`` are the singular values of ``[A; E]`` if already computed; ``row_err``
+    is a componentwise relative error of the rows of ``A`` against the data the
+    claim is about (``u`` for rows divided by their norms, whose cone is the
+    data's), added to both bounds.
+    """
+    n = A.shape[1]
+    k = A.shape[0] + E.shape[0]
+    if lam.size != A.shape[0] or not (np.all(lam > 0) and np.all(np.isfinite(lam))):
+        return False
+    absl = np.abs(A).T @ lam
     rho = A.T @ lam + E.T @ u
-    rho_hi = np.abs(rho) + gamma(k + 1) * (np.abs(A).T @ lam + np.abs(E).T @ np.abs(u))
+    err = row_err * (1.0 + 2.0 * _U)
+    rho_hi = np.abs(rho) + gamma(k + 1) * (absl + np.abs(E).T @ np.abs(u)) + err * absl
     # the norm of the bound, itself rounded up
     rho_norm = float(np.linalg.norm(rho_hi)) * (1.0 + gamma(k + 1))
-    S = np.vstack([A, E])
-    s = np.linalg.svd(S, compute_uv=False)
+    s = np.linalg.svd(np.vstack([A, E]), compute_uv=False) if sv is None else sv
     if s.size < n:
         return False
     # the computed singular values are exact for S + dS with ||dS|| <= c u ||S||
-    # (backward stability of the SVD); c taken generously
+    # (backward stability of the SVD), c taken generously; the rows' own error by Weyl
     s_min = float(s[-1]) - 10.0 * max(k, n) * _U * float(s[0])
+    s_min -= err * float(np.linalg.norm(A)) * (1.0 + gamma(2))
     return s_min * float(lam.min()) * (1.0 - gamma(2)) > rho_norm
 
 
@@ -293,6 +345,8 @@ def recession_ray(A: Array, E: Array, r: Array) -> bool:
     mag = np.linalg.norm(A, axis=1) * float(np.linalg.norm(r))
     if np.any(v > 1e-6 * mag):
         return False  # a row the direction clearly leaves (beyond any LP's accuracy)
+    if E.shape[0] == 0 and np.all(v + gamma(n + 1) * (np.abs(A) @ np.abs(r)) < 0.0):
+        return True  # every row certainly negative at r itself (Higham's dot-product bound)
     tight = np.flatnonzero(v > -1e-6 * mag)
     order = tight[np.argsort(-v[tight] / np.where(mag[tight] > 0, mag[tight], 1.0),
                              kind="stable")]
@@ -313,9 +367,7 @@ def recession_ray(A: Array, E: Array, r: Array) -> bool:
     rq = found[0]
     if all(x == 0 for x in rq):
         return False
-    if all(_exact_dot(E[i], rq) == 0 for i in range(E.shape[0])) and all(
-        _exact_dot(A[i], rq) <= 0 for i in range(A.shape[0])
-    ):
+    if all(v == 0 for v in _exact_dots(E, rq)) and all(v <= 0 for v in _exact_dots(A, rq)):
         return True
     # within the rounding of the data
     rf = np.array([float(x) for x in rq])
@@ -338,7 +390,7 @@ def exact_vertex(
     every row exactly; the rounded point then satisfies every row to the
     rounding of evaluating it.
     """
-    m, n = A.shape
+    n = A.shape[1]
     order = np.asarray(order, dtype=np.intp)
     kE = _rank(E.T) if E.shape[0] else 0
     RE = _pivots(E.T, kE) if kE else np.zeros(0, dtype=np.intp)
@@ -368,8 +420,8 @@ def exact_vertex(
         x = _solve_exact(M, rhs)
         if x is None:
             continue
-        if any(_exact_dot(E[i], x) != Fraction(float(e[i])) for i in range(E.shape[0])):
+        if any(v != Fraction(float(t)) for v, t in zip(_exact_dots(E, x), e, strict=True)):
             continue
-        if all(_exact_dot(A[i], x) <= Fraction(float(b[i])) for i in range(m)):
+        if all(v <= Fraction(float(t)) for v, t in zip(_exact_dots(A, x), b, strict=True)):
             return np.array([float(v) for v in x])
     return None

@@ -40,6 +40,8 @@ absolute parts), through :func:`polycdpr.sets._lp.linprog` or a kept
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -582,7 +584,13 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
             np.hstack([An.T, Ae.T]),
             np.zeros(n),
         )
-        if res.status == "optimal" and cert.stiemke(Ao, Ae, res.x[:k] / nrm[nz], res.x[k:]):
+        # proved on the unit rows (with their rounding against the data's rows) from the
+        # singular values at hand, else on the data's rows, exactly if need be
+        if res.status == "optimal" and (
+            cert.stiemke_float(An, Ae, res.x[:k], res.x[k:], sv=s,
+                               row_err=cert.UNIT_ROUNDOFF)
+            or cert.stiemke(Ao, Ae, res.x[:k] / nrm[nz], res.x[k:])
+        ):
             return True
         for r in _ray_candidates(An, Ae):
             if cert.recession_ray(Ao, Ae, r):
@@ -602,23 +610,23 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
     )
 
 
-def _ray_candidates(A: Array, E: Array) -> list[Array]:
+def _ray_candidates(A: Array, E: Array) -> Iterator[Array]:
     """Directions that may be rays of ``{y : A y <= 0, E y = 0}`` (rows of unit norm), best first.
 
-    The cone is cut by the box ``|y|_inf <= 1`` and maximised along ``±e_j``
-    (polished vertices, :func:`_polish_vertex`); every maximiser reaching beyond
-    ``sqrt(LP_RTOL)`` is a candidate, and also its projection onto the face of the
-    cone it nearly lies on (a real ray survives the projection), and the null
-    directions of ``[A; E]`` (a line).  Only candidates: the caller proves one
-    (:func:`polycdpr.sets._lp_certificates.recession_ray`) or none.
+    The null directions of ``[A; E]`` (a line), then the maximisers of the cone
+    cut by the box ``|y|_inf <= 1`` along ``±e_j`` (polished vertices,
+    :func:`_polish_vertex`) that reach beyond ``sqrt(LP_RTOL)``, each followed
+    by its projection onto the face of the cone it nearly lies on (a real ray
+    survives the projection).  Generated lazily: the caller stops at the first
+    it proves (:func:`polycdpr.sets._lp_certificates.recession_ray`).
     """
     n = A.shape[1]
-    out: list[Array] = []
     S = np.vstack([A, E])
     _, sv, Vt = np.linalg.svd(S, full_matrices=True)
     rank = numerical_rank(sv, S.shape)
     for v in Vt[rank:]:
-        out.extend([v, -v])
+        yield v
+        yield -v
     box = np.vstack([np.eye(n), -np.eye(n)])
     rows = np.vstack([A, box])
     rhs = np.concatenate([np.zeros(A.shape[0]), np.ones(2 * n)])
@@ -628,12 +636,11 @@ def _ray_candidates(A: Array, E: Array) -> list[Array]:
         if not vals[j] >= floor:
             break
         y = pts[j]
-        out.append(y)
+        yield y
         near = A @ y >= -floor * float(np.abs(y).max())
         F = np.vstack([E, A[near]])
         if F.shape[0]:
-            out.append(y - np.linalg.pinv(F) @ (F @ y))
-    return out
+            yield y - np.linalg.pinv(F) @ (F @ y)
 
 
 #: rounds of the frame iteration at most (each: 2k support LPs on one factorisation)

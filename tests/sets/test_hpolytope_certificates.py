@@ -263,7 +263,7 @@ def test_bogus_boundedness_certificates_raise(monkeypatch: pytest.MonkeyPatch) -
     assert not strip.is_empty()
     monkeypatch.setattr(plp, "linprog", lambda *a, **k: LPResult(
         "optimal", np.ones(3), 0.0, np.zeros(3), np.zeros(2)))
-    monkeypatch.setattr(plp, "_ray_candidates", lambda *a: [])
+    monkeypatch.setattr(plp, "_ray_candidates", lambda *a: iter([]))
     monkeypatch.setattr(plp, "simplex_solve", lambda *a, **k: np.ones(3))
     with pytest.raises(NumericalError, match="boundedness undecided"):
         strip.is_bounded()
@@ -273,7 +273,7 @@ def test_bogus_boundedness_certificates_raise(monkeypatch: pytest.MonkeyPatch) -
     assert not box.is_empty()
     monkeypatch.setattr(plp, "linprog", lambda *a, **k: LPResult(
         "infeasible", np.zeros(4), np.inf, np.zeros(4), np.zeros(2)))
-    monkeypatch.setattr(plp, "_ray_candidates", lambda *a: [np.array([1.0, 1e-9])])
+    monkeypatch.setattr(plp, "_ray_candidates", lambda *a: iter([np.array([1.0, 1e-9])]))
     monkeypatch.setattr(plp, "simplex_solve", lambda *a, **k: None)
     real = cert.stiemke
     monkeypatch.setattr(cert, "stiemke", lambda A_, E_, lam=None, u=None: (
