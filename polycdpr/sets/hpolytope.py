@@ -249,7 +249,10 @@ class HPolytope(ConvexSet):
                 x0 = self._origin()
                 imp = plp.implicit_equalities(P.A, P.b - P.A @ x0, P.Aeq, P.beq - P.Aeq @ x0)
                 if imp is None:
-                    self._empty, self._dim = True, -1
+                    # the set has a verified point: an LP that finds none is not evidence
+                    raise NumericalError(
+                        "implicit-equality LP found no point in a set with a verified point"
+                    )
                 else:
                     self._dim = self.ambient_dim - _rank(np.vstack([P.Aeq, P.A[imp]]))
         return self._dim
@@ -503,7 +506,10 @@ class HPolytope(ConvexSet):
             Pb, Pbeq = P.b - P.A @ x0, P.beq - P.Aeq @ x0
             imp = plp.implicit_equalities(P.A, Pb, P.Aeq, Pbeq, tol)
             if imp is None:
-                out = _empty_h(d)
+                # the set has a verified point: an LP that finds none is not evidence
+                raise NumericalError(
+                    "implicit-equality LP found no point in a set with a verified point"
+                )
             else:
                 E = np.vstack([P.Aeq, P.A[imp]])
                 e = np.concatenate([Pbeq, Pb[imp]])

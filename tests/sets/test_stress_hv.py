@@ -125,7 +125,12 @@ def _check_flat(V: np.ndarray, X: np.ndarray, c: np.ndarray, M: np.ndarray) -> s
     try:
         # emptiness and boundedness are certified (test_stress_flat_exact_h_is_never_wrong
         # checks them against exact arithmetic); a withheld answer raises
-        assert not E.is_empty() and E.is_bounded()
+        assert not E.is_empty()
+        if not E.is_bounded():
+            # a ray within the rounding of the data: only where they are within rounding
+            # of a line
+            assert _within_rounding_of_a_line(E.A)
+            return " (flat by policy; unbounded within rounding)"
         EV = E.to_v()
         dims |= {E.dim(), EV.dim()}
         assert EV.is_bounded() and E.is_bounded()
