@@ -228,10 +228,8 @@ def farkas(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
     K = np.hstack([A[S].T, E.T])
     w = np.concatenate([y[S], z])
     c = np.concatenate([b[S], e])
-    # a cheap refusal first: no exact correction turns a certificate that points the
-    # wrong way in floating point into a proof
-    if not float(c @ w) < 0.0:
-        return False
+    # no refusal on the sign of c @ w in floating point: on a tiny gap far away the
+    # solver's y leaves a residual that outweighs the gap until it is corrected
     found = _exact_null_vector(K, w, np.abs(w) * np.linalg.norm(K, axis=0))
     if found is None:
         return False
@@ -247,8 +245,8 @@ def stiemke(A: Array, E: Array, lam: Array | None = None, u: Array | None = None
     """Whether ``{r : A r <= 0, E r = 0} = {0}`` is proved by ``(lam, u)`` (or by ``lam = 1``).
 
     ``A`` must have no zero rows (they do not restrict the cone).  First the
-    floating-point bound of the module docstring on ``(l, u)``; then the exact
-    correction, once from ``(l, u)`` and once from ``l = 1, u = 0`` (for ``d + 1``
+    floating-point bound of the module docstring on ``(lam, u)``; then the exact
+    correction, once from ``(lam, u)`` and once from ``lam = 1, u = 0`` (for ``d + 1``
     rows in R^d this is the exact test itself): the basis is ``n`` columns, so a
     non-singular exact solve also proves the full column rank.
     """

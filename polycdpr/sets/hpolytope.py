@@ -1,6 +1,6 @@
 """H-polytopes ``{x : A x <= b, Aeq x = beq}`` (possibly unbounded, empty or flat).
 
-About 650 lines, one class and its two vectorised membership kernels; the LPs
+About 700 lines, one class and its two vectorised membership kernels; the LPs
 live in :mod:`._polyhedral_lp`, cdd in :mod:`._cdd`.
 """
 

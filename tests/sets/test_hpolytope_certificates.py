@@ -296,3 +296,27 @@ def test_certificate_checks_refuse_what_is_not_exact() -> None:
     v = cert.exact_vertex(A, np.ones(4), E0, e0, np.arange(4))
     assert v is not None and np.all(A @ v <= 1.0)
     assert cert.gamma(10) == pytest.approx(10 * 2.0**-53, rel=1e-12)
+
+
+def test_farkas_correction_recovers_a_proof_the_solver_blurred() -> None:
+    """x <= 1e6, x >= 1e6 + 1e-3: the solver's y = (1, 1 - 1e-8) gives b^T y = +9e-3 in
+    floating point (its residual outweighs the gap); corrected exactly it is (1, 1)
+    and proves emptiness.  The reversed gap (a non-empty slab) never verifies."""
+    A = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    b = np.array([1e6, -(1e6 + 1e-3), 1.0, 1.0])
+    y = np.array([1.0, 1.0 - 1e-8, 1e-9, 1e-9])
+    E0, e0 = np.zeros((0, 2)), np.zeros(0)
+    assert float(b @ y) > 0.0
+    assert cert.farkas(A, b, E0, e0, y, e0)
+    assert not cert.farkas(A, np.array([1e6 + 1e-3, -1e6, 1.0, 1.0]), E0, e0, y, e0)
+
+
+def test_exact_dots_are_exact_over_wide_exponents() -> None:
+    rng = np.random.default_rng(2)
+    M = rng.standard_normal((5, 4)) * 10.0 ** rng.integers(-300, 300, (5, 4))
+    M[0, 1] = 0.0
+    M[1, 2] = 5e-324  # subnormal
+    w = [Fraction(1, 3), Fraction(float(rng.standard_normal())), Fraction(-7, 2**60), Fraction(0)]
+    want = [sum((Fraction(float(a)) * x for a, x in zip(row, w, strict=True)), Fraction(0))
+            for row in M]
+    assert cert._exact_dots(M, w) == want
