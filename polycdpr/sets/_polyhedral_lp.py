@@ -121,6 +121,9 @@ def support_values(
     for i in range(D.shape[0]):
         status, x, _ = prob.solve(q=-Dn[i] if i else None)
         if status == "infeasible":
+            if origin is not None:
+                # the caller holds a verified point of the set: the LP is what failed
+                raise NumericalError("support LP reports infeasible on a set with a verified point")
             raise InvalidInputError("support of an empty set is undefined (the polytope is empty)")
         if status == "optimal":
             y = _polish_vertex(Dn[i], x, A, b / s, Ae, be / s)
@@ -694,7 +697,11 @@ def rounding_frame(
         if k == 0:
             break
         D = np.vstack([np.eye(k), -np.eye(k)])
-        vals, pts = support_values(D, An @ T, bn - An @ c)
+        try:
+            vals, pts = support_values(D, An @ T, bn - An @ c)
+        except InvalidInputError as exc:
+            # x0 is a verified point of the set: an infeasible support LP is the LP's failure
+            raise NumericalError("support LP reports infeasible on a set with a point") from exc
         if not np.all(np.isfinite(vals)):
             return None
         _, sv, Vt = np.linalg.svd(pts[:k] - pts[k:])

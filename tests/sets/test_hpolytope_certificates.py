@@ -320,3 +320,30 @@ def test_exact_dots_are_exact_over_wide_exponents() -> None:
     want = [sum((Fraction(float(a)) * x for a, x in zip(row, w, strict=True)), Fraction(0))
             for row in M]
     assert cert._exact_dots(M, w) == want
+
+
+@pytest.mark.parametrize("far", [0.0, 1e6])
+@pytest.mark.parametrize("gap", [1e-3, 1e-7, 1e-9, 1e-12, 0.0, -1e-12])
+def test_gaps_around_the_tolerance_are_consistent(gap: float, far: float) -> None:
+    """x <= far, x >= far + gap, |y| <= 1.  A gap of 1e-3 is empty (exactly, with the
+    certificate); gaps far below the LP tolerance (1e-9 and less of the set's size) are
+    within tolerance a segment: non-empty, of dimension 1, with 2 vertices.  In between
+    any verified answer or NumericalError, never the user-error InvalidInputError that
+    an LP's "infeasible" on a set with a verified point used to raise."""
+    A = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    b = np.array([far, -(far + gap), 1.0, 1.0])
+    P = HPolytope(A, b)
+    exactly_empty = Fraction(far) - Fraction(far + gap) < 0
+    try:
+        empty = P.is_empty()
+        shape = P.to_v().vertices.shape
+        dim = P.dim()
+    except NumericalError:
+        assert 1e-9 < gap < 1e-3
+        return
+    if gap >= 1e-3:
+        assert empty and exactly_empty and shape == (0, 2) and dim == -1
+    elif gap <= 1e-9:
+        assert not empty and dim == 1 and shape == (2, 2)
+    else:
+        assert empty == (dim == -1)
