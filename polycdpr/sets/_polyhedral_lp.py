@@ -569,16 +569,10 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
     k, p = An.shape[0], Ae.shape[0]
     s = np.linalg.svd(stacked, compute_uv=False)
     full = numerical_rank(s, stacked.shape) == n
-    if not full:
-        # rows that span only within the rank tolerance: a line or a needle beyond what
-        # the data resolve; a ray (exact or within rounding) is looked for first
-        for r in _ray_candidates(An, Ae):
-            if cert.recession_ray(Ao, Ae, r):
-                return False
-    elif k == 0:
+    if full and k == 0:
         if cert.stiemke(Ao, Ae):
             return True  # full-rank equalities: a point
-    else:
+    elif full:
         # variables (l (k), u (p)); A^T l + Aeq^T u = 0 ; l >= 1
         res = linprog(
             np.zeros(k + p),
@@ -595,9 +589,11 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
             or cert.stiemke(Ao, Ae, res.x[:k] / nrm[nz], res.x[k:])
         ):
             return True
-        for r in _ray_candidates(An, Ae):
-            if cert.recession_ray(Ao, Ae, r):
-                return False
+    # rows that span only within the rank tolerance (a line, or a needle beyond what the
+    # data resolve) come here first; a ray, exact or within rounding
+    for r in _ray_candidates(An, Ae):
+        if cert.recession_ray(Ao, Ae, r):
+            return False
     if cert.stiemke(Ao, Ae):
         return True
     if k:
