@@ -318,7 +318,9 @@ def stiemke_float(
 def recession_ray(A: Array, E: Array, r: Array) -> bool:
     """Whether a direction ``r' != 0`` near ``r`` is a ray of ``{A r' <= 0, E r' = 0}``.
 
-    ``r'`` keeps the components of ``r`` off a basis and solves exactly, on the
+    First ``r`` itself is checked in floating point (every row certainly negative,
+    or every row within the rounding bound below).  Then ``r'`` keeps the
+    components of ``r`` off a basis and solves exactly, on the
     basis, the equalities and the inequality rows tight at ``r`` (those with
     ``a_i·r`` above ``-1e-6 ||a_i|| ||r||``, added from the tightest while they are
     independent and leave a direction free).  It is a ray if every row holds in
@@ -345,6 +347,8 @@ def recession_ray(A: Array, E: Array, r: Array) -> bool:
         return False  # a row the direction clearly leaves (beyond any LP's accuracy)
     if E.shape[0] == 0 and np.all(v + gamma(n + 1) * (np.abs(A) @ np.abs(r)) < 0.0):
         return True  # every row certainly negative at r itself (Higham's dot-product bound)
+    if _within_rounding(A, E, r):
+        return True  # r itself (a polished LP vertex, say): no exact arithmetic needed
     tight = np.flatnonzero(v > -1e-6 * mag)
     order = tight[np.argsort(-v[tight] / np.where(mag[tight] > 0, mag[tight], 1.0),
                              kind="stable")]
@@ -367,12 +371,18 @@ def recession_ray(A: Array, E: Array, r: Array) -> bool:
         return False
     if all(v == 0 for v in _exact_dots(E, rq)) and all(v <= 0 for v in _exact_dots(A, rq)):
         return True
-    # within the rounding of the data
-    rf = np.array([float(x) for x in rq])
-    rf = rf / float(np.abs(rf).max())
-    rel = max(gamma(n + 1), tolerance.ROUNDING)
-    ok_a = A @ rf <= rel * (np.abs(A) @ np.abs(rf))
-    ok_e = np.abs(E @ rf) <= rel * (np.abs(E) @ np.abs(rf))
+    return _within_rounding(A, E, np.array([float(x) for x in rq]))
+
+
+def _within_rounding(A: Array, E: Array, r: Array) -> bool:
+    """``a_i·r <= g |a_i|·|r|`` and ``|e_j·r| <= g |e_j|·|r|``, g = max(gamma_(n+1), ROUNDING)."""
+    top = float(np.abs(r).max(initial=0.0))
+    if not top > 0.0:
+        return False
+    r = r / top
+    rel = max(gamma(r.size + 1), tolerance.ROUNDING)
+    ok_a = A @ r <= rel * (np.abs(A) @ np.abs(r))
+    ok_e = np.abs(E @ r) <= rel * (np.abs(E) @ np.abs(r))
     return bool(ok_a.all() and ok_e.all())
 
 
