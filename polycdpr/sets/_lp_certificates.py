@@ -13,6 +13,11 @@ solver's rounding:
     ``{r : A r <= 0, E r = 0} = {0}`` (the set is bounded): ``l > 0`` with
     ``A^T l + E^T u = 0`` and ``[A; E]`` of full column rank, shown by a
     floating-point error bound or exactly.
+``farkas_within_rounding(A, b, E, e, y, z) -> bool``
+    the set is empty for data within their own rounding: ``(y, z)`` is an exact
+    Farkas vector of unit rows changed by at most ``ROUNDING`` of their norm (the
+    counterpart of a ray within rounding, for rows that are numerically parallel:
+    their exact set may only have points ~1/eps of the data's scale away).
 ``recession_ray(A, E, r) -> bool``
     a direction ``r' != 0`` near ``r`` with ``A r' <= 0, E r' = 0`` exactly, or
     within the rounding of the data (Higham's ``gamma``).
@@ -68,6 +73,7 @@ __all__ = [
     "UNIT_ROUNDOFF",
     "exact_vertex",
     "farkas",
+    "farkas_within_rounding",
     "gamma",
     "recession_ray",
     "stiemke",
@@ -239,6 +245,46 @@ def farkas(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
     if any(v != 0 for v in _exact_dots(K, wq)):
         return False
     return _exact_dots(c, wq)[0] < 0
+
+
+def farkas_within_rounding(A: Array, b: Array, E: Array, e: Array, y: Array, z: Array) -> bool:
+    """Whether ``(y, z)`` shows ``{A x <= b, E x = e}`` empty for data within their rounding.
+
+    On the unit rows ``[A'; E'] = D [A; E]`` (``D`` the inverse row norms; the
+    certificate becomes ``w = D^-1 (y, z)``): with ``y >= 0`` and the residual
+    ``r = A'^T w_y + E'^T w_z``, the rows ``M - w r^T / |w|^2`` (a change of norm
+    ``|r| / |w|``) have ``w`` as an exact Farkas vector.  So when
+    ``|r| <= ROUNDING |[A'; E']|_F |w|`` (rows within rounding, in norm, of rows
+    for which the set is empty; the Eckart-Young sense of
+    :func:`polycdpr.sets._polyhedral_lp.is_positively_spanning`'s rank rule) and
+    ``b'^T w`` is negative beyond its rounding bound (Higham's ``gamma``), the set
+    is empty for data within their rounding.  The counterpart of
+    :func:`recession_ray`'s "within the rounding of the data": on rows that are
+    numerically parallel the exact set of the floating-point data may keep points
+    only about 1/eps of the data's scale away, which no LP finds and no exact
+    vector rules out.
+    """
+    y = np.maximum(np.asarray(y, dtype=float), 0.0)
+    z = np.asarray(z, dtype=float)
+    nA = np.linalg.norm(A, axis=1)
+    nE = np.linalg.norm(E, axis=1)
+    if not (np.all(nA > 0) and np.all(nE > 0)):
+        return False
+    wy, wz = y * nA, z * nE
+    top = max(float(wy.max(initial=0.0)), float(np.abs(wz).max(initial=0.0)))
+    if not (top > 0.0 and np.isfinite(top)):
+        return False
+    wy, wz = wy / top, wz / top
+    An, En = A / nA[:, None], E / nE[:, None]
+    bn, en = b / nA, e / nE
+    res = An.T @ wy + En.T @ wz
+    size = float(np.sqrt(np.sum(An * An) + np.sum(En * En)))
+    wn = float(np.sqrt(wy @ wy + wz @ wz))
+    gap = float(bn @ wy + en @ wz)
+    gap_err = max(gamma(wy.size + wz.size + 1), tolerance.ROUNDING) * float(
+        np.abs(bn) @ wy + np.abs(en) @ np.abs(wz))
+    return bool(float(np.linalg.norm(res)) <= tolerance.ROUNDING * size * wn
+                and gap + gap_err < 0.0)
 
 
 def stiemke(A: Array, E: Array, lam: Array | None = None, u: Array | None = None) -> bool:

@@ -354,6 +354,27 @@ def _verdict_of_infeasible(
     v = cert.exact_vertex(A, b, E, e, np.argsort(-z, kind="stable"))
     if v is not None:
         return v
+    # rows parallel to rounding (a rank-deficient map's preimage): empty for data
+    # within their own rounding, as a ray within rounding makes such a set unbounded.
+    # The solvers' vectors leave residuals of their own stopping tolerance; the same
+    # LP on the rows' numerical range (the singular directions above rounding) gives
+    # a vector whose residual is that of the rows' rounding only
+    found = [(res.z[:m] / dA, res.y[:p] / dE)]
+    if w is not None:
+        found.append((w[:k] / dA, w[k:] / dE))
+    S = np.vstack([An, Ae])
+    _, sv, Vt = np.linalg.svd(S, full_matrices=False)
+    r = int(np.sum(sv > tolerance.ROUNDING * float(np.linalg.norm(sv))))
+    if 0 < r < S.shape[1]:
+        w2 = simplex_solve(
+            c, -c[None, :], np.ones(1), Vt[:r] @ S.T, np.zeros(r),
+            lower=np.concatenate([np.zeros(k), np.full(p, -np.inf)]),
+        )
+        if w2 is not None:
+            found.append((w2[:k] / dA, w2[k:] / dE))
+    for yy, zz in found:
+        if cert.farkas_within_rounding(A, b, E, e, yy, zz):
+            return None
     raise NumericalError(
         "emptiness undecided: the LP reports the set infeasible, but no Farkas certificate "
         "verifies and no solver finds a point"
@@ -589,8 +610,14 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
             or cert.stiemke(Ao, Ae, res.x[:k] / nrm[nz], res.x[k:])
         ):
             return True
-    # rows that span only within the rank tolerance (a line, or a needle beyond what the
-    # data resolve) come here first; a ray, exact or within rounding
+    if s[-1] <= tolerance.ROUNDING * float(np.linalg.norm(s)):
+        # unit rows within rounding (in norm) of rank-deficient ones (Eckart-Young: the
+        # nearest rank-deficient rows are sigma_min away, and their null direction is a
+        # ray of them both ways): the set is unbounded for data within their rounding,
+        # as the preimage under a numerically rank-deficient map is along its kernel,
+        # even where the data read exactly close it ~1/eps of its size away
+        return False
+    # a ray, exact or within rounding
     for r in _ray_candidates(An, Ae):
         if cert.recession_ray(Ao, Ae, r):
             return False

@@ -161,8 +161,10 @@ class HPolytope(ConvexSet):
         Each answer is verified: ``False`` comes with a point that satisfies
         every row within ``lp_rtol()`` of the set's size (kept as the set's
         reference point), ``True`` with a Farkas certificate proved in exact
-        arithmetic on the data as given; when neither verifies the answer is
-        withheld (:class:`~polycdpr.errors.NumericalError`).
+        arithmetic on the data as given or, for rows parallel to rounding (the
+        preimage of a box under a rank-deficient map), on data within their own
+        rounding; when none verifies the answer is withheld
+        (:class:`~polycdpr.errors.NumericalError`).
 
         Algorithm
         ---------

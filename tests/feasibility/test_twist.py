@@ -163,6 +163,24 @@ def test_backends_agree_on_random_robots(seed: int, pattern: str, rts_kind: str,
 )
 def test_backends_agree_for_rank_deficient_J(seed: int, rts_kind: str, acvs_kind: str, rank: int
                                             ) -> None:
+    _check_rank_deficient(seed, rts_kind, acvs_kind, rank)
+
+
+# cases other hypothesis versions draw (the derandomised draws change with the version):
+# the available twist set is empty for rows parallel to rounding (no exact Farkas vector:
+# the exact data keep points ~1e16 away), or unbounded along ker J where the exact data
+# close it; each raised NumericalError or called the set bounded before
+@pytest.mark.parametrize("seed, rts_kind, acvs_kind, rank", [
+    (0, "zonotope", "vpolytope", 1), (4, "box", "vpolytope", 1),
+    (48, "vpolytope", "vpolytope", 1), (49, "zonotope", "vpolytope", 1),
+    (1, "vpolytope", "zonotope", 1), (1, "hpolytope", "zonotope", 1),
+])
+def test_rank_deficient_J_cases_near_rounding(seed: int, rts_kind: str, acvs_kind: str,
+                                              rank: int) -> None:
+    _check_rank_deficient(seed, rts_kind, acvs_kind, rank)
+
+
+def _check_rank_deficient(seed: int, rts_kind: str, acvs_kind: str, rank: int) -> None:
     rng = np.random.default_rng(seed)
     m, n = 4, 3
     J = rank_deficient_J(rng, m, n, rank)

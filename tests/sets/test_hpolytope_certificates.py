@@ -347,3 +347,40 @@ def test_gaps_around_the_tolerance_are_consistent(gap: float, far: float) -> Non
         assert not empty and dim == 1 and shape == (2, 2)
     else:
         assert empty == (dim == -1)
+
+
+def test_the_preimage_of_a_set_missed_by_a_rank_one_map_is_empty() -> None:
+    # {t : C J t <= d} with J of rank 1 whose range misses the polytope {C l <= d}: its
+    # rows are parallel only to rounding, so the exact set of the floating-point data
+    # may keep points ~1e16 away (no exact Farkas vector, no LP point); for data within
+    # their rounding it is empty, and it is reported so (the case CI drew)
+    rng = np.random.default_rng(0)
+    u, v = rng.normal(size=4), rng.normal(size=3)
+    J = np.outer(u, v) / np.linalg.norm(u) / np.linalg.norm(v)
+    C = rng.normal(size=(13, 4))
+    C /= np.linalg.norm(C, axis=1, keepdims=True)
+    centre = 3.0 * u / np.linalg.norm(u) + 2.0 * np.linalg.svd(u[None])[2][1]
+    d = C @ centre + 0.5  # a polytope around a point 2 off the line range(J)
+    P = HPolytope(C @ J, d)
+    # the oracle: along the line t = s v / |v| the rows are k_i s <= d_i
+    k = (C @ J) @ (v / np.linalg.norm(v))
+    lo = max(d[i] / k[i] for i in range(13) if k[i] < 0)
+    hi = min(d[i] / k[i] for i in range(13) if k[i] > 0)
+    assert lo > hi + 0.1  # empty by a clear gap (a test that can fail)
+    assert P.is_empty()
+
+
+def test_a_farkas_vector_within_rounding_needs_a_clear_gap_and_a_small_residual() -> None:
+    A = np.array([[1.0, 1.0], [-1.0, -1.0 + 1e-16]])
+    E, e = np.zeros((0, 2)), np.zeros(0)
+    y = np.array([1.0, 1.0])
+    # x1 + x2 <= 1 and -(x1 + x2) <= -2 (to rounding): empty within rounding
+    assert cert.farkas_within_rounding(A, np.array([1.0, -2.0]), E, e, y, np.zeros(0))
+    # x1 + x2 <= 2 and -(x1 + x2) <= -1: the same combination has a positive gap
+    assert not cert.farkas_within_rounding(A, np.array([2.0, -1.0]), E, e, y, np.zeros(0))
+    # a residual far above rounding is no proof either
+    A2 = np.array([[1.0, 1.0], [-1.0, -1.0 + 1e-3]])
+    assert not cert.farkas_within_rounding(A2, np.array([1.0, -2.0]), E, e, y, np.zeros(0))
+    # nor is a vector with no weight
+    assert not cert.farkas_within_rounding(A, np.array([1.0, -2.0]), E, e, np.zeros(2),
+                                           np.zeros(0))
