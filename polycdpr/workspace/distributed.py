@@ -26,6 +26,7 @@ import numbers
 import os
 import threading
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -583,7 +584,14 @@ def run_chunks(robot: Robot, ps: Any, conds: list[Condition], names: list[str],
         shared = dask.delayed(ctx, pure=False)
         tasks = [dask.delayed(_task, pure=False)(shared, work(block), path)
                  for block in _blocks(todo, chunks, os.cpu_count() or 1)]
-        for result in dask.compute(*tasks, scheduler="threads"):
+        # a pool of our own, shut down before this returns or raises: after a failed
+        # task no other is still writing to the store (a rerun then finds it settled)
+        pool = ThreadPoolExecutor(os.cpu_count() or 1)
+        try:
+            results = dask.compute(*tasks, scheduler="threads", pool=pool)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        for result in results:
             finish(result)
     else:
         client, own = _client(scheduler)
