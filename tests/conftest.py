@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -71,3 +71,36 @@ def _random_poses(robot: Any, n: int, rng: np.random.Generator, batched: bool
 def random_poses() -> Callable[..., tuple[np.ndarray, Any]]:
     """:func:`_random_poses`: random poses of a robot, as the kernel tests draw them."""
     return _random_poses
+
+
+@pytest.fixture(scope="module")
+def cogiro_tfw() -> tuple[Any, Any]:
+    """CoGiRo and its twist feasible workspace on a 9 x 7 x 6 grid (a boundary to draw)."""
+    from polycdpr import workspace
+    from polycdpr.robot import load_robot
+    from polycdpr.sets import Box
+
+    robot = load_robot("cogiro")
+    assert robot.workspace_bounds is not None
+    poses = workspace.grid(robot.workspace_bounds, count=[9, 7, 6])
+    rts = Box([-0.5] * 3 + [-0.2] * 3, [0.5] * 3 + [0.2] * 3)
+    ws = workspace.twist_feasible_workspace(robot, poses, rts, Box([-1.2] * 8, [1.2] * 8))
+    assert 0.0 < ws.fraction < 1.0
+    return robot, ws
+
+
+@pytest.fixture
+def kernel_poses(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
+    """The poses the fused twist kernel evaluated during a test (one entry per call)."""
+    from polycdpr.feasibility import _kernels
+
+    seen: list[int] = []
+    real = _kernels.twist_margins
+
+    def spy(*args: Any, **kw: Any) -> Any:
+        out = real(*args, **kw)
+        seen.append(int(out[0].shape[0]))
+        return out
+
+    monkeypatch.setattr(_kernels, "twist_margins", spy)
+    yield seen

@@ -16,24 +16,13 @@ from polycdpr.errors import InvalidInputError
 from polycdpr.sets import Box
 
 
-@pytest.fixture(scope="module")
-def cogiro() -> tuple[Any, Any]:
-    robot = load_robot("cogiro")
-    assert robot.workspace_bounds is not None
-    poses = workspace.grid(robot.workspace_bounds, count=[9, 7, 6])
-    rts = Box([-0.5] * 3 + [-0.2] * 3, [0.5] * 3 + [0.2] * 3)
-    ws = workspace.twist_feasible_workspace(robot, poses, rts, Box([-1.2] * 8, [1.2] * 8))
-    assert 0.0 < ws.fraction < 1.0
-    return robot, ws
-
-
 def _margin(ws: Any) -> np.ndarray:
     return np.asarray(ws.margin).reshape(ws.grid.shape)
 
 
-def test_figure_dict_holds_region_frame_exit_points_and_platform(cogiro: tuple[Any, Any]
+def test_figure_dict_holds_region_frame_exit_points_and_platform(cogiro_tfw: tuple[Any, Any]
                                                                  ) -> None:
-    robot, ws = cogiro
+    robot, ws = cogiro_tfw
     M = _margin(ws)
     spec = plot_html.figure_dict(ws.grid.axes, M, robot=robot, title="t", units="m/s")
     json.dumps(spec)  # plain data: what plotly writes is exactly this
@@ -66,9 +55,9 @@ def test_html_text_turns_math_text_into_html() -> None:
         "cogiro<br>RTS box [-0.5, 0.5]<sup>3</sup> × [-0.2, 0.2]<sup>3</sup>"
 
 
-def test_workspace_html_is_written_by_plotly(cogiro: tuple[Any, Any], tmp_path: Path) -> None:
+def test_workspace_html_is_written_by_plotly(cogiro_tfw: tuple[Any, Any], tmp_path: Path) -> None:
     pytest.importorskip("plotly")  # in the 'test' extra: runs in CI
-    robot, ws = cogiro
+    robot, ws = cogiro_tfw
     fig = ws.plot(robot, save=tmp_path / "ws.html")
     text = (tmp_path / "ws.html").read_text(encoding="utf-8")
     assert text.lstrip().lower().startswith("<!doctype html>") and '"mesh3d"' in text
@@ -83,8 +72,8 @@ def test_workspace_html_is_written_by_plotly(cogiro: tuple[Any, Any], tmp_path: 
     assert small.layout.title.text.startswith("cogiro: twist feasible workspace<br>")
 
 
-def test_html_view_refuses_what_it_cannot_draw(cogiro: tuple[Any, Any], tmp_path: Path) -> None:
-    robot, ws = cogiro
+def test_html_view_refuses_what_it_cannot_draw(cogiro_tfw: tuple[Any, Any], tmp_path: Path) -> None:
+    robot, ws = cogiro_tfw
     with pytest.raises(InvalidInputError, match="interactive 3-D view"):
         ws.plot(robot, kind="slices", save=tmp_path / "x.html")
     with pytest.raises(InvalidInputError, match=r"\.html"):

@@ -41,17 +41,6 @@ def assert_png(path: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def cogiro() -> tuple[Any, Any]:
-    robot = load_robot("cogiro")
-    assert robot.workspace_bounds is not None
-    poses = workspace.grid(robot.workspace_bounds, count=[9, 7, 6])
-    rts = Box([-0.5] * 3 + [-0.2] * 3, [0.5] * 3 + [0.2] * 3)
-    ws = workspace.twist_feasible_workspace(robot, poses, rts, Box([-1.2] * 8, [1.2] * 8))
-    assert 0.0 < ws.fraction < 1.0  # a boundary to draw
-    return robot, ws
-
-
-@pytest.fixture(scope="module")
 def planar() -> tuple[Any, Any]:
     robot = load_robot("paper-planar")
     poses = workspace.grid([[0.2, 3.3], [0.1, 2.3]], count=[14, 10])
@@ -131,9 +120,9 @@ def test_slices_share_one_colour_bar_and_name_their_slice(tmp_path: Path) -> Non
 
 @pytest.mark.parametrize("suffix, head", [(".png", b"\x89PNG"), (".pdf", b"%PDF"),
                                           (".svg", b"<?xml")])
-def test_workspace_pictures_are_written_by_suffix(tmp_path: Path, cogiro: tuple[Any, Any],
+def test_workspace_pictures_are_written_by_suffix(tmp_path: Path, cogiro_tfw: tuple[Any, Any],
                                                  suffix: str, head: bytes) -> None:
-    robot, ws = cogiro
+    robot, ws = cogiro_tfw
     path = tmp_path / f"w{suffix}"
     plot_spatial.plot_workspace(ws, robot, slices=2, save=path, dpi=60)
     assert path.read_bytes()[:len(head)] == head
@@ -142,8 +131,8 @@ def test_workspace_pictures_are_written_by_suffix(tmp_path: Path, cogiro: tuple[
         assert "<svg" in path.read_text(encoding="utf-8")[:2000]
 
 
-def test_spatial_views(tmp_path: Path, cogiro: tuple[Any, Any]) -> None:
-    robot, ws = cogiro
+def test_spatial_views(tmp_path: Path, cogiro_tfw: tuple[Any, Any]) -> None:
+    robot, ws = cogiro_tfw
     fig = plot_spatial.plot_workspace(ws, robot, save=tmp_path / "s.png", title="t", dpi=60)
     assert len([a for a in fig.axes if a.get_label() != "<colorbar>"]) == 6
     assert_png(tmp_path / "s.png")
@@ -156,8 +145,8 @@ def test_spatial_views(tmp_path: Path, cogiro: tuple[Any, Any]) -> None:
     assert_png(tmp_path / "3d.png")
 
 
-def test_orientation_axis_is_the_worst_orientation(cogiro: tuple[Any, Any]) -> None:
-    robot, _ = cogiro
+def test_orientation_axis_is_the_worst_orientation(cogiro_tfw: tuple[Any, Any]) -> None:
+    robot, _ = cogiro_tfw
     from scipy.spatial.transform import Rotation
 
     rots = Rotation.from_euler("z", [[0.0], [0.3]]).as_matrix()
@@ -177,7 +166,7 @@ def test_planar_map(tmp_path: Path, planar: tuple[Any, Any]) -> None:
     assert_png(tmp_path / "m.png")
 
 
-def test_bad_input(planar: tuple[Any, Any], cogiro: tuple[Any, Any], tmp_path: Path) -> None:
+def test_bad_input(planar: tuple[Any, Any], cogiro_tfw: tuple[Any, Any], tmp_path: Path) -> None:
     robot, ws = planar
     with pytest.raises(InvalidInputError, match=r"kind='3d'.*planar"):
         plot_spatial.plot_workspace(ws, robot, "3d")
@@ -186,7 +175,7 @@ def test_bad_input(planar: tuple[Any, Any], cogiro: tuple[Any, Any], tmp_path: P
     with pytest.raises(InvalidInputError, match="kind must be"):
         plot_spatial.plot_workspace(ws, robot, "voxels")
     with pytest.raises(InvalidInputError, match="kind='map'"):
-        plot_spatial.plot_workspace(cogiro[1], cogiro[0], "map")
+        plot_spatial.plot_workspace(cogiro_tfw[1], cogiro_tfw[0], "map")
     with pytest.raises(InvalidInputError, match="ws must come from a sweep over a grid"):
         plot_spatial.plot_workspace(SimpleNamespace(grid=None, margin=np.zeros(3)))
     fake = SimpleNamespace(grid=ws.grid, margin=np.zeros(5))
@@ -213,7 +202,7 @@ def test_bad_input(planar: tuple[Any, Any], cogiro: tuple[Any, Any], tmp_path: P
     with pytest.raises(InvalidInputError, match="exit_points"):
         plot_spatial.plot_slices(AXES, BALL, robot=np.zeros((4, 2)))
     with pytest.raises(InvalidInputError, match="position"):
-        plot_spatial.plot_isosurface(AXES, BALL, robot=cogiro[0], position=[0.0, 1.0])
+        plot_spatial.plot_isosurface(AXES, BALL, robot=cogiro_tfw[0], position=[0.0, 1.0])
     with pytest.raises(InvalidInputError, match="dpi"):
         plot_spatial.save_figure(plot_spatial.plot_margin_map(AXES[0], AXES[1], BALL[:, :, 3]),
                                  tmp_path / "a.png", dpi=0)
@@ -239,8 +228,8 @@ def test_cli_writes_spatial_pictures(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert ".png, .pdf, .svg" in err and "--plot-3d" in err
 
 
-def test_default_title_names_the_sets_from_the_metadata(cogiro: tuple[Any, Any]) -> None:
-    ws = cogiro[1]
+def test_default_title_names_the_sets_from_the_metadata(cogiro_tfw: tuple[Any, Any]) -> None:
+    ws = cogiro_tfw[1]
     meta = {"robot": {"name": "cogiro"}, "orientation": "roll, pitch, yaw 0, 0, 0.1 rad",
             "conditions": [{"kind": "twist",
                             "rts": {"type": "Box", "lo": [-0.5] * 3 + [-0.2] * 3,

@@ -20,7 +20,7 @@ column built inline, O(N) memory); so does the calling contract, with these sets
 
 Poses flagged for the numpy path (``fallback``): a zero-length cable (for a
 turning platform, one too short for its direction to be the numpy path's to the
-accuracy: :func:`~polycdpr.feasibility._kernels.short_cable_sq`); a
+accuracy: :func:`~polycdpr.feasibility._kernel_arrays.short_cable_sq`); a
 rank-deficient or nearly rank-deficient W (the AWS is lower-dimensional and
 needs its affine hull, :func:`polycdpr.sets.zonotope.zonotope_hrep`); a subset
 whose independence test sits within a factor 2 of the threshold; a failed dual
@@ -43,15 +43,17 @@ from numpy.typing import NDArray
 
 from polycdpr import tolerance
 from polycdpr.errors import InvalidInputError
+from polycdpr.feasibility._kernel_arrays import (
+    _f64,
+    _rotation_tol,
+    kernel_geometry,
+    short_cable_sq,
+)
 from polycdpr.feasibility._kernels import (
     ACCURACY,
     BLOCK,
     _column,
-    _f64,
     _not_rotation,
-    _rotation_tol,
-    kernel_geometry,
-    short_cable_sq,
 )
 from polycdpr.sets._zonotope_kernels import use_dual_route
 

@@ -34,6 +34,7 @@ __all__ = [
     "rotation_2d",
     "rotation_from_quaternion",
     "rotation_from_rpy",
+    "rotation_tolerance",
     "skew",
 ]
 
@@ -218,13 +219,19 @@ def check_rotation_matrices(
     check_rotation_entries(np.ascontiguousarray(arr.reshape(-1, 9).T), name, tol, offset)
 
 
+def rotation_tolerance(tol: float | None = None) -> float:
+    """The largest ``max |R^T R - I|`` a rotation matrix may have (absolute: the
+    columns are unit vectors), as :func:`check_rotation_matrices` checks it."""
+    return float(tolerance.threshold(tolerance.rtol(tol), 1.0))
+
+
 def check_rotation_entries(
     rt: NDArray[np.float64], name: str = "orientation", tol: float | None = None, offset: int = 0
 ) -> None:
     """:func:`check_rotation_matrices` on the entries of a batch laid out as
     rows, ``rt[3 * i + j] = R[:, i, j]`` (shape (9, N)), the layout the robot
     kernels already hold (every operation then runs over contiguous rows)."""
-    t = float(tolerance.threshold(tolerance.rtol(tol), 1.0))
+    t = rotation_tolerance(tol)
     # columns of R: c_j = (rt[j], rt[3 + j], rt[6 + j])
     c0, c1, c2 = rt[0::3], rt[1::3], rt[2::3]
 

@@ -1,6 +1,6 @@
 """Polyhedral LPs of :mod:`polycdpr.sets` on top of the solver wrapper :mod:`._lp`.
 
-About 720 lines: the LPs of one H-polytope share the normalisation, the
+About 760 lines: the LPs of one H-polytope share the normalisation, the
 unit-size scaling and the verification of their answers (the certificates
 themselves are checked in :mod:`._lp_certificates`, solver-free); split by
 purpose they would import each other.

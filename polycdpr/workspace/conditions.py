@@ -52,7 +52,7 @@ from polycdpr.feasibility import (
 from polycdpr.feasibility.forms import BoxForm, EllipsoidForm, ZonotopeForm
 from polycdpr.robot.model import CableRobot
 from polycdpr.robot.protocol import Robot
-from polycdpr.robot.rotations import as_rotation_matrices
+from polycdpr.robot.rotations import as_rotation_matrices, rotation_tolerance
 from polycdpr.sets.base import ConvexSet
 from polycdpr.sets.hpolytope import HPolytope
 from polycdpr.sets.vpolytope import VPolytope
@@ -269,7 +269,7 @@ def _kernel_poses(robot: Any, positions: Any, orientation: Any,
                     return None
                 orient = R[0] if single else R
                 if batched:
-                    rot_tol = 0.5 * float(tolerance.threshold(tolerance.rtol(), 1.0))
+                    rot_tol = 0.5 * rotation_tolerance()
     except (PolycdprError, TypeError, ValueError):
         return None
     if min_length is None:

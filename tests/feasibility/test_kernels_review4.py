@@ -2,7 +2,7 @@
 
 Oracles: the numpy path (``use_kernels=False``: ``robot.jacobian`` and the public
 :mod:`polycdpr.twist` closed forms) for verdicts, margins, MRCVs and violation masks;
-for the layout of :class:`polycdpr.feasibility._kernels._CableMajor`, the plain
+for the layout of :class:`polycdpr.feasibility._kernel_arrays._CableMajor`, the plain
 (N, m) array the kernel's flat writes stand for.  Margins and MRCVs agree to 1e-12 of
 the pose's scale (two correct float64 evaluations of one closed form differ by
 rounding only), verdicts and masks exactly.
@@ -11,7 +11,7 @@ rounding only), verdicts and masks exactly.
 from __future__ import annotations
 
 import zlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from polycdpr import tolerance, twist, workspace
 from polycdpr.errors import InvalidInputError, NumericalError, ZeroLengthCableError
-from polycdpr.feasibility import _kernels
+from polycdpr.feasibility import _kernel_arrays, _kernels
 from polycdpr.robot import CableRobot, load_robot
 from polycdpr.sets import Ball, CartesianProduct
 from polycdpr.sets.zonotope import Box
@@ -28,21 +28,6 @@ from polycdpr.workspace import conditions
 
 AGREE = 1e-12
 N = 1100  # above conditions.KERNEL_MIN_POSES
-
-
-@pytest.fixture
-def kernel_poses(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
-    """The poses the twist kernel evaluated during a test."""
-    seen: list[int] = []
-    real = _kernels.twist_margins
-
-    def spy(*args: Any, **kw: Any) -> Any:
-        out = real(*args, **kw)
-        seen.append(int(out[0].shape[0]))
-        return out
-
-    monkeypatch.setattr(_kernels, "twist_margins", spy)
-    yield seen
 
 
 def _robot(pattern: str, m: int, unit: float, rng: np.random.Generator) -> CableRobot:
@@ -348,7 +333,7 @@ def test_an_interleaved_layout_that_does_not_overlap_is_accepted() -> None:
             cm.flat[i * cm.stride + k] = want[k, i]
     assert cm.finish() is given
     np.testing.assert_array_equal(given, want)
-    assert not _kernels._nested(given) and _kernels._nested(np.zeros((3, 2)).T[::-1])
+    assert not _kernel_arrays._nested(given) and _kernel_arrays._nested(np.zeros((3, 2)).T[::-1])
 
 
 def _short_cable_poses(robot: CableRobot, length: float, rng: np.random.Generator

@@ -141,3 +141,19 @@ def test_as_rotation_matrices_accepts_scipy_and_arrays() -> None:
         as_rotation_matrices(np.full((3, 3), np.inf))
     with pytest.raises(InvalidInputError, match="rotation matrix"):
         as_rotation_matrices("identity")
+
+
+def test_rotation_tolerance_is_the_checks_bound() -> None:
+    from polycdpr.robot.rotations import check_rotation_matrices, rotation_tolerance
+
+    t = rotation_tolerance()
+    R = np.eye(3)
+    R[0, 0] += 0.45 * t  # |c0.c0 - 1| = 0.9 t: passes
+    check_rotation_matrices(R[None])
+    R[0, 0] = 1.0 + 0.55 * t  # 1.1 t: refused
+    with pytest.raises(InvalidInputError, match="rotation"):
+        check_rotation_matrices(R[None])
+    assert rotation_tolerance(1e-6) == pytest.approx(1e3 * t)
+    for bad in (-1.0, float("nan"), "x"):
+        with pytest.raises(InvalidInputError, match="tol"):
+            rotation_tolerance(bad)  # type: ignore[arg-type]

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import importlib
 import io
-from collections.abc import Iterator
 from contextlib import redirect_stdout
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,27 +23,12 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from polycdpr import cli, workspace
-from polycdpr.feasibility import _kernels
 from polycdpr.robot import CableRobot, load_robot
 from polycdpr.sets.zonotope import Box
 from polycdpr.workspace import WorkspaceResult, conditions
 
 AGREE = 1e-12
 SWEEP = importlib.import_module("polycdpr.workspace.sweep")
-
-
-@pytest.fixture
-def kernel_poses(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
-    seen: list[int] = []
-    real = _kernels.twist_margins
-
-    def spy(*args: Any, **kw: Any) -> Any:
-        out = real(*args, **kw)
-        seen.append(int(out[0].shape[0]))
-        return out
-
-    monkeypatch.setattr(_kernels, "twist_margins", spy)
-    yield seen
 
 
 @pytest.fixture(scope="module")
