@@ -32,6 +32,7 @@ __all__ = [
     "numerical_rank",
     "range_basis",
     "readonly",
+    "rounding_rank",
     "unit_rows",
 ]
 
@@ -79,6 +80,14 @@ def numerical_rank(s: Array, shape: tuple[int, ...], tol: float | None = None) -
     if s.size == 0 or not s[0] > 0:
         return 0
     return int(np.sum(s > tolerance.rtol(tol) * s[0] * max(shape)))
+
+
+def rounding_rank(s: Array) -> int:
+    """How many singular values ``s`` (descending) exceed ``ROUNDING · ||s||``: the rank
+    of every matrix within rounding (in Frobenius norm, Eckart-Young) of the one whose
+    singular values these are; below :func:`numerical_rank`'s tolerance, for rows the
+    data cannot tell from rank-deficient ones."""
+    return int(np.sum(s > tolerance.ROUNDING * float(np.linalg.norm(s))))
 
 
 def range_basis(M: Array, tol: float | None = None) -> tuple[Array, Array, Array]:

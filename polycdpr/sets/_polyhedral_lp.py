@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 from polycdpr import tolerance
 from polycdpr._linalg import magnitude as _scale
-from polycdpr._linalg import numerical_rank, range_basis, unit_rows
+from polycdpr._linalg import numerical_rank, range_basis, rounding_rank, unit_rows
 from polycdpr.errors import InvalidInputError, NumericalError
 from polycdpr.sets import _lp_certificates as cert
 from polycdpr.sets._lp import LPResult, Problem, linprog, simplex_point, simplex_solve
@@ -364,7 +364,7 @@ def _verdict_of_infeasible(
         found.append((w[:k] / dA, w[k:] / dE))
     S = np.vstack([An, Ae])
     _, sv, Vt = np.linalg.svd(S, full_matrices=False)
-    r = int(np.sum(sv > tolerance.ROUNDING * float(np.linalg.norm(sv))))
+    r = rounding_rank(sv)
     if 0 < r < S.shape[1]:
         w2 = simplex_solve(
             c, -c[None, :], np.ones(1), Vt[:r] @ S.T, np.zeros(r),
@@ -610,7 +610,7 @@ def is_positively_spanning(A: Array, Aeq: Array | None = None) -> bool:
             or cert.stiemke(Ao, Ae, res.x[:k] / nrm[nz], res.x[k:])
         ):
             return True
-    if s[-1] <= tolerance.ROUNDING * float(np.linalg.norm(s)):
+    if rounding_rank(s) < n:
         # unit rows within rounding (in norm) of rank-deficient ones (Eckart-Young: the
         # nearest rank-deficient rows are sigma_min away, and their null direction is a
         # ray of them both ways): the set is unbounded for data within their rounding,

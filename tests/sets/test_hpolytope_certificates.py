@@ -384,3 +384,15 @@ def test_a_farkas_vector_within_rounding_needs_a_clear_gap_and_a_small_residual(
     # nor is a vector with no weight
     assert not cert.farkas_within_rounding(A, np.array([1.0, -2.0]), E, e, np.zeros(2),
                                            np.zeros(0))
+
+
+def test_rounding_rank_counts_what_the_data_resolve() -> None:
+    from polycdpr._linalg import numerical_rank, rounding_rank
+
+    # rows 1e-17 off parallel are rank 1 to rounding; 1e-12 off, rank 2 (though the
+    # numerical rank, at the 1e-9 tolerance, calls both rank 1)
+    for off, want in ((1e-17, 1), (1e-12, 2)):
+        A = np.array([[1.0, 1.0], [1.0, 1.0 + off], [-1.0, -1.0]])
+        s = np.linalg.svd(A, compute_uv=False)
+        assert rounding_rank(s) == want and numerical_rank(s, A.shape) == 1
+    assert rounding_rank(np.zeros(0)) == 0
